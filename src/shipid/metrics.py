@@ -1,0 +1,329 @@
+"""IMO manoeuvring metrics and criteria (IMO Resolution MSC.137(76), explained in MSC/Circ.1053).
+
+All distances are measured from the position at the first rudder execute, in the frame of the
+heading at that moment (the approach course): *advance* along it, *transfer* across it,
+positive towards the side of the turn.  The execute is the first sample whose commanded rudder
+``delta_c`` is non-zero.  Heading changes are measured from the heading at the execute and
+crossings are interpolated linearly between samples.  Angles are radians inside; the
+dataclasses below report degrees and metres (the names say which).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shipid.errors import InputError
+from shipid.trial import Trial
+
+Kind = Literal["turning", "zigzag"]
+KINDS: tuple[str, ...] = ("turning", "zigzag")
+_COMMAND_ZERO = 1e-9  # rad: commands below this count as amidships
+_STEADY_WINDOW = 60.0  # s: the yaw rate must be settled over this last part of a turn
+_STEADY_TOLERANCE = 0.01  # relative spread of the yaw rate that counts as settled
+
+
+@dataclass(frozen=True)
+class _Reference:
+    """The state at the first rudder execute and the motion relative to it."""
+
+    index: int
+    time: float  # s
+    speed: float  # m/s, approach speed U at the execute
+    heading_change: NDArray[np.float64]  # rad, psi - psi(execute), unwrapped
+    advance: NDArray[np.float64]  # m, along the approach course
+    transfer: NDArray[np.float64]  # m, to starboard of the approach course
+
+
+def _reference(trial: Trial) -> _Reference:
+    ordered = np.flatnonzero(np.abs(trial.delta_c) > _COMMAND_ZERO)
+    if ordered.size == 0:
+        raise InputError(f"trial {trial.name!r}: delta_c is zero throughout; no rudder execute")
+    e = int(ordered[0])
+    psi = np.unwrap(trial.psi)
+    dx, dy = trial.x - trial.x[e], trial.y - trial.y[e]
+    c, s = math.cos(psi[e]), math.sin(psi[e])
+    return _Reference(e, float(trial.t[e]), float(trial.U[e]), psi - psi[e],
+                      dx * c + dy * s, -dx * s + dy * c)
+
+
+def _first_crossing(values: NDArray[np.float64], level: float, start: int) -> float | None:
+    """Fractional sample index where ``values`` first reaches ``level`` from below, after start."""
+    above = np.flatnonzero(values[start:] >= level)
+    if above.size == 0:
+        return None
+    k = start + int(above[0])
+    if k == 0 or values[k] == level:
+        return float(k)
+    return k - 1 + (level - values[k - 1]) / (values[k] - values[k - 1])
+
+
+def _at(values: NDArray[np.float64], fractional_index: float) -> float:
+    k = int(math.floor(fractional_index))
+    if k >= len(values) - 1:
+        return float(values[-1])
+    f = fractional_index - k
+    return float((1 - f) * values[k] + f * values[k + 1])
+
+
+def infer_kind(trial: Trial) -> Kind:
+    """``"zigzag"`` if the commanded rudder changes sign after the execute, else ``"turning"``."""
+    ref = _reference(trial)
+    signs = np.sign(trial.delta_c[ref.index:])
+    signs = signs[signs != 0]
+    return "zigzag" if np.any(signs != signs[0]) else "turning"
+
+
+@dataclass(frozen=True)
+class TurningMetrics:
+    """Turning-circle results; ``None`` where the trial is too short to reach the event.
+
+    Attributes
+    ----------
+    side : {"port", "starboard"}
+    rudder_deg : float
+        Largest commanded rudder magnitude, deg.
+    execute_time_s, approach_speed_m_s : float
+    advance_m, transfer_m : float or None
+        At 90 deg heading change.
+    tactical_diameter_m : float or None
+        Transfer at 180 deg heading change.
+    steady_turning_diameter_m : float or None
+        2 U / |r| over the last 60 s, if the yaw rate has settled there (within 1 %).
+    speed_loss : float or None
+        1 - U_steady / U_approach (fraction) in the steady turn.
+    """
+
+    side: str
+    rudder_deg: float
+    execute_time_s: float
+    approach_speed_m_s: float
+    advance_m: float | None
+    transfer_m: float | None
+    tactical_diameter_m: float | None
+    steady_turning_diameter_m: float | None
+    speed_loss: float | None
+
+
+def turning_metrics(trial: Trial) -> TurningMetrics:
+    """Advance, transfer, tactical diameter, steady turning diameter and speed loss of a turn."""
+    ref = _reference(trial)
+    side_sign = 1.0 if ref.heading_change[-1] >= 0 else -1.0
+    change = side_sign * ref.heading_change
+    at_90 = _first_crossing(change, math.pi / 2, ref.index)
+    at_180 = _first_crossing(change, math.pi, ref.index)
+    steady = _steady_turn(trial, ref.index)
+    return TurningMetrics(
+        side="starboard" if side_sign > 0 else "port",
+        rudder_deg=math.degrees(float(np.max(np.abs(trial.delta_c)))),
+        execute_time_s=ref.time,
+        approach_speed_m_s=ref.speed,
+        advance_m=None if at_90 is None else _at(ref.advance, at_90),
+        transfer_m=None if at_90 is None else side_sign * _at(ref.transfer, at_90),
+        tactical_diameter_m=None if at_180 is None else side_sign * _at(ref.transfer, at_180),
+        steady_turning_diameter_m=None if steady is None else 2.0 * steady[0] / steady[1],
+        speed_loss=None if steady is None else 1.0 - steady[0] / ref.speed,
+    )
+
+
+def _steady_turn(trial: Trial, execute: int) -> tuple[float, float] | None:
+    """(U, |r|) averaged over the last 60 s if the turn has settled there, else None."""
+    window = trial.t >= trial.t[-1] - _STEADY_WINDOW
+    if trial.t[-1] - _STEADY_WINDOW < trial.t[execute] or window.sum() < 3:
+        return None
+    yaw_rate = np.abs(trial.r[window])
+    mean_rate = float(np.mean(yaw_rate))
+    if mean_rate == 0 or np.ptp(yaw_rate) > _STEADY_TOLERANCE * mean_rate:
+        return None
+    return float(np.mean(trial.U[window])), mean_rate
+
+
+@dataclass(frozen=True)
+class ZigZagMetrics:
+    """Zig-zag results; ``None`` where the trial ends before the event.
+
+    Attributes
+    ----------
+    first_execute : {"port", "starboard"}
+    rudder_deg, heading_deg : float
+        The zig-zag's rudder angle and the heading change that reverses it, deg.
+    execute_time_s : float
+    time_to_second_execute_s : float or None
+        From the first execute to the heading change reaching ``heading_deg``.
+    initial_turning_distance_m : float or None
+        Distance travelled along the track over that time.
+    first_overshoot_deg, second_overshoot_deg : float or None
+        Largest heading change beyond ``heading_deg`` after the second and third execute.
+    """
+
+    first_execute: str
+    rudder_deg: float
+    heading_deg: float
+    execute_time_s: float
+    time_to_second_execute_s: float | None
+    initial_turning_distance_m: float | None
+    first_overshoot_deg: float | None
+    second_overshoot_deg: float | None
+
+
+def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
+    """Overshoot angles, time to second execute and initial turning distance of a zig-zag.
+
+    Parameters
+    ----------
+    trial : Trial
+    heading : float, optional
+        The zig-zag heading angle, rad.  If omitted it is inferred as the whole degree of
+        heading change bracketed by the samples around the first rudder reversal.
+    """
+    ref = _reference(trial)
+    reversals = _reversals(trial.delta_c, ref.index)
+    if not reversals:
+        raise InputError(f"trial {trial.name!r}: the rudder is never reversed; not a zig-zag")
+    first = reversals[0]
+    sign = 1.0 if ref.heading_change[first] >= 0 else -1.0
+    change = sign * ref.heading_change
+    if heading is None:
+        heading = _infer_heading(change, first)
+    at_switch = _first_crossing(change, heading, ref.index)
+    distance = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(trial.x), np.diff(trial.y)))])
+    return ZigZagMetrics(
+        first_execute="starboard" if sign > 0 else "port",
+        rudder_deg=math.degrees(float(np.max(np.abs(trial.delta_c)))),
+        heading_deg=math.degrees(heading),
+        execute_time_s=ref.time,
+        time_to_second_execute_s=None if at_switch is None else _at(trial.t, at_switch) - ref.time,
+        initial_turning_distance_m=(None if at_switch is None
+                                    else _at(distance, at_switch) - float(distance[ref.index])),
+        first_overshoot_deg=_overshoot(change, reversals, 0, heading),
+        second_overshoot_deg=_overshoot(-change, reversals, 1, heading),
+    )
+
+
+def _reversals(command: NDArray[np.float64], start: int) -> list[int]:
+    """Sample indices at which the commanded rudder has changed sign (after ``start``)."""
+    signs = np.sign(command[start:])
+    nonzero = np.flatnonzero(signs)
+    changes = nonzero[1:][signs[nonzero[1:]] != signs[nonzero[:-1]]]
+    return [start + int(k) for k in changes]
+
+
+def _infer_heading(change: NDArray[np.float64], reversal: int) -> float:
+    low, high = math.degrees(change[reversal - 1]), math.degrees(change[reversal])
+    whole = math.ceil(low)
+    degrees = whole if whole <= high else round(high)
+    return math.radians(degrees)
+
+
+def _overshoot(change: NDArray[np.float64], reversals: list[int], which: int,
+               heading: float) -> float | None:
+    """Peak of ``change`` between reversal ``which`` and the next, beyond ``heading``, deg."""
+    if len(reversals) <= which:
+        return None
+    start = reversals[which]
+    stop = reversals[which + 1] if len(reversals) > which + 1 else len(change)
+    segment = change[start:stop]
+    k = int(np.argmax(segment))
+    if k == len(segment) - 1 and stop == len(change):
+        return None  # still rising when the record ends
+    return math.degrees(_parabolic_peak(change, start + k) - heading)
+
+
+def _parabolic_peak(values: NDArray[np.float64], k: int) -> float:
+    """Vertex of the parabola through samples k-1, k, k+1 (the sample itself at the ends)."""
+    if k == 0 or k == len(values) - 1:
+        return float(values[k])
+    a, b, c = values[k - 1], values[k], values[k + 1]
+    curvature = a - 2 * b + c
+    return float(b) if curvature >= 0 else float(b - 0.125 * (a - c) ** 2 / curvature)
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """One IMO criterion: the measured value against its limit (``passed`` None: not reached)."""
+
+    name: str
+    value: float | None
+    limit: float
+    unit: str
+    passed: bool | None
+
+
+def overshoot_limits(length_over_speed: float) -> tuple[float, float]:
+    """10/10 zig-zag first and second overshoot limits, deg, for L/V in s (MSC.137(76) 5.4)."""
+    if length_over_speed < 10:
+        return 10.0, 25.0
+    if length_over_speed < 30:
+        return 5.0 + 0.5 * length_over_speed, 17.5 + 0.75 * length_over_speed
+    return 20.0, 40.0
+
+
+def criteria(metrics: TurningMetrics | ZigZagMetrics, length: float,
+             speed: float) -> list[Criterion]:
+    """The MSC.137(76) criteria a trial's metrics can be judged on.
+
+    Turning circles with 35 deg of rudder or more: advance <= 4.5 L, tactical diameter
+    <= 5 L.  10/10 zig-zags: initial turning distance <= 2.5 L and the L/V-dependent
+    overshoot limits of :func:`overshoot_limits`; 20/20 zig-zags: first overshoot <= 25 deg.
+    The stopping criterion needs a propulsion model and is not judged here.
+
+    Parameters
+    ----------
+    metrics : TurningMetrics or ZigZagMetrics
+    length : float
+        Ship length L, m.
+    speed : float
+        Approach speed V, m/s.
+    """
+    def judge(name: str, value: float | None, limit: float, unit: str) -> Criterion:
+        return Criterion(name, value, limit, unit, None if value is None else bool(value <= limit))
+
+    if isinstance(metrics, TurningMetrics):
+        if round(metrics.rudder_deg, 6) < 35:
+            return []
+        return [
+            judge("advance", metrics.advance_m, 4.5 * length, "m"),
+            judge("tactical_diameter", metrics.tactical_diameter_m, 5.0 * length, "m"),
+        ]
+    rudder, heading = round(metrics.rudder_deg, 6), round(metrics.heading_deg, 6)
+    if rudder == heading == 10:
+        first, second = overshoot_limits(length / speed)
+        return [
+            judge("initial_turning_distance", metrics.initial_turning_distance_m, 2.5 * length, "m"),
+            judge("first_overshoot_10_10", metrics.first_overshoot_deg, first, "deg"),
+            judge("second_overshoot_10_10", metrics.second_overshoot_deg, second, "deg"),
+        ]
+    if rudder == heading == 20:
+        return [judge("first_overshoot_20_20", metrics.first_overshoot_deg, 25.0, "deg")]
+    return []
+
+
+def trial_metrics(trial: Trial, length: float, kind: Kind | None = None,
+                  heading: float | None = None) -> dict[str, object]:
+    """All metrics and applicable criteria of one trial, as a JSON-ready dictionary.
+
+    Parameters
+    ----------
+    trial : Trial
+    length : float
+        Ship length L, m (for the criteria and L/V).
+    kind : {"turning", "zigzag"}, optional
+        Inferred from ``delta_c`` if omitted (see :func:`infer_kind`).
+    heading : float, optional
+        Zig-zag heading angle, rad (inferred if omitted).
+    """
+    kind = kind or infer_kind(trial)
+    if kind not in KINDS:
+        raise InputError(f"kind must be one of {KINDS}, got {kind!r}")
+    metrics = turning_metrics(trial) if kind == "turning" else zigzag_metrics(trial, heading)
+    speed = _reference(trial).speed
+    return {
+        "kind": kind,
+        **asdict(metrics),
+        "length_over_speed_s": length / speed,
+        "criteria": [asdict(c) for c in criteria(metrics, length, speed)],
+    }

@@ -1,0 +1,160 @@
+"""The :class:`Trial`: a sampled manoeuvre record, simulated or measured, and its file formats.
+
+Columns (SI units and radians, earth-fixed x along the initial heading, y to starboard):
+
+=========  ======  ==========================================================================
+``t``      s       sample time, strictly increasing
+``x, y``   m       earth-frame position
+``psi``    rad     heading (increasing when turning to starboard)
+``u``      m/s     *total* surge speed (not the perturbation)
+``v``      m/s     sway speed, positive to starboard
+``r``      rad/s   yaw rate
+``delta``  rad     actual rudder angle, the model's sign convention
+``delta_c`` rad    commanded rudder angle, the model's sign convention
+``U``      m/s     total speed sqrt(u^2 + v^2)
+=========  ======  ==========================================================================
+
+CSV files carry exactly these column names as their header; Parquet files the same columns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from numpy.typing import NDArray
+
+from shipid.errors import InputError
+from shipid.files import atomic_output
+
+COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c", "U")
+
+
+@dataclass(frozen=True, eq=False)
+class Trial:
+    """A manoeuvre record: one array per column of :data:`COLUMNS`, each of shape (n,).
+
+    Build one with :meth:`from_columns` (validated), :func:`shipid.simulate` or the readers
+    :meth:`read_csv`, :meth:`read_parquet`.  ``name`` labels the trial (e.g. the manoeuvre).
+    """
+
+    data: NDArray[np.float64]
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        data = np.array(self.data, dtype=float)
+        if data.ndim != 2 or data.shape[1] != len(COLUMNS):
+            raise InputError(f"trial data must have shape (n, {len(COLUMNS)}), got {data.shape}")
+        data.setflags(write=False)
+        object.__setattr__(self, "data", data)
+
+    def __getattr__(self, column: str) -> NDArray[np.float64]:
+        if column in COLUMNS:
+            return self.data[:, COLUMNS.index(column)]
+        raise AttributeError(column)
+
+    def __len__(self) -> int:
+        return self.data.shape[0]
+
+    @property
+    def sample_interval(self) -> float:
+        """Median time between samples, s."""
+        return float(np.median(np.diff(self.data[:, 0])))
+
+    @classmethod
+    def from_columns(cls, columns: dict[str, NDArray[np.float64]], name: str = "",
+                     source: str = "trial") -> Trial:
+        """Build a validated trial from a mapping of column name to array.
+
+        Raises
+        ------
+        InputError
+            On a missing column, NaN or infinite values, or time not strictly increasing;
+            the message names ``source`` and the column.
+        """
+        missing = [c for c in COLUMNS if c not in columns]
+        if missing:
+            raise InputError(f"{source}: missing column(s) {', '.join(missing)}")
+        try:
+            data = np.column_stack([np.asarray(columns[c], dtype=float) for c in COLUMNS])
+        except (ValueError, TypeError) as err:
+            raise InputError(f"{source}: non-numeric values ({err})") from None
+        for j, column in enumerate(COLUMNS):
+            bad = np.flatnonzero(~np.isfinite(data[:, j]))
+            if bad.size:
+                raise InputError(
+                    f"{source}: column {column!r} has {bad.size} NaN or infinite value(s), "
+                    f"first at row {bad[0]}"
+                )
+        if len(data) < 2:
+            raise InputError(f"{source}: a trial needs at least two samples, got {len(data)}")
+        steps = np.diff(data[:, 0])
+        if np.any(steps <= 0):
+            row = int(np.flatnonzero(steps <= 0)[0]) + 1
+            raise InputError(f"{source}: column 't' is not strictly increasing at row {row}")
+        return cls(data, name=name)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The trial as a DataFrame with columns :data:`COLUMNS`."""
+        return pd.DataFrame(self.data, columns=list(COLUMNS))
+
+    @classmethod
+    def from_dataframe(cls, frame: pd.DataFrame, name: str = "", source: str = "trial") -> Trial:
+        """Build a validated trial from a DataFrame holding (at least) :data:`COLUMNS`."""
+        return cls.from_columns({c: frame[c].to_numpy() for c in frame.columns if c in COLUMNS},
+                                name=name, source=source)
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the trial to CSV with the header :data:`COLUMNS` (full float precision)."""
+        with atomic_output(path) as tmp:
+            self.to_dataframe().to_csv(tmp, index=False, float_format="%.17g")
+
+    def to_parquet(self, path: str | Path) -> None:
+        """Write the trial to a Parquet file with columns :data:`COLUMNS`."""
+        with atomic_output(path) as tmp:
+            self.to_dataframe().to_parquet(tmp, index=False)
+
+    @classmethod
+    def read_csv(cls, path: str | Path) -> Trial:
+        """Read and validate a trial CSV file (see :meth:`from_columns` for the checks)."""
+        path = Path(path)
+        frame = _read_table(path, pd.read_csv)
+        return cls.from_dataframe(frame, name=path.stem, source=str(path))
+
+    @classmethod
+    def read_parquet(cls, path: str | Path) -> Trial:
+        """Read and validate a trial Parquet file."""
+        path = Path(path)
+        frame = _read_table(path, pd.read_parquet)
+        return cls.from_dataframe(frame, name=path.stem, source=str(path))
+
+    @classmethod
+    def read(cls, path: str | Path) -> Trial:
+        """Read a trial from ``.csv`` or ``.parquet`` by its file extension."""
+        suffix = Path(path).suffix.lower()
+        if suffix == ".parquet":
+            return cls.read_parquet(path)
+        if suffix == ".csv":
+            return cls.read_csv(path)
+        raise InputError(f"{path}: unknown trial file type {suffix!r}; use .csv or .parquet")
+
+    def write(self, path: str | Path) -> None:
+        """Write to ``.csv`` or ``.parquet`` by the file extension."""
+        suffix = Path(path).suffix.lower()
+        if suffix == ".parquet":
+            self.to_parquet(path)
+        elif suffix == ".csv":
+            self.to_csv(path)
+        else:
+            raise InputError(f"{path}: unknown trial file type {suffix!r}; use .csv or .parquet")
+
+
+def _read_table(path: Path, reader) -> pd.DataFrame:  # type: ignore[no-untyped-def]
+    if not path.is_file():
+        raise InputError(f"trial file {str(path)!r} does not exist")
+    try:
+        return reader(path)
+    except Exception as err:  # pandas/pyarrow raise many types for unreadable files
+        raise InputError(f"{path}: cannot be read as a trial table ({err})") from None
