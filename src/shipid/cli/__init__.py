@@ -1,0 +1,10 @@
+"""Command-line interface: ``shipid simulate``, ``shipid metrics`` and the commands below.
+
+The CLI is thin: it parses options (angles in degrees), calls the library and prints.  Bad
+input ends with a message on stderr and exit code 2, and no output file is written.
+"""
+
+from shipid.cli import simulate as _simulate  # noqa: F401  (registers its commands)
+from shipid.cli._app import app
+
+__all__ = ["app"]
