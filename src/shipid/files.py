@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -21,7 +22,9 @@ def atomic_output(path: str | Path) -> Iterator[str]:
     path = Path(path)
     if not path.parent.is_dir():
         raise InputError(f"output folder {str(path.parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}")
+    fd, tmp = tempfile.mkstemp(
+        dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}"
+    )
     os.close(fd)
     try:
         yield tmp
@@ -29,3 +32,25 @@ def atomic_output(path: str | Path) -> Iterator[str]:
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+@contextmanager
+def staged_directory(path: str | Path, force: bool) -> Iterator[Path]:
+    """Yield an empty staging folder beside ``path`` that replaces ``path`` only on success.
+
+    An existing ``path`` is replaced only when ``force`` is true (checked before any work);
+    a failure leaves ``path`` as it was and removes the staging folder.
+    """
+    path = Path(path)
+    if path.exists() and not force:
+        raise InputError(f"output folder {str(path)!r} exists; use --force to overwrite it")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
+    try:
+        yield stage
+        if path.exists():
+            shutil.rmtree(path)
+        os.replace(stage, path)
+    finally:
+        if stage.exists():
+            shutil.rmtree(stage)

@@ -173,8 +173,8 @@ class RudderSequence:
         n = int(duration // hold_time)
         signs = np.where(rng.random(n) < 0.5, -1.0, 1.0)
         return cls(
-            time=np.arange(n) * hold_time,
-            command=amplitude * signs,
+            time=np.asarray(np.arange(n) * hold_time, dtype=np.float64),
+            command=np.asarray(amplitude * signs, dtype=np.float64),
             execute_time=execute_time,
             name=f"prbs_{math.degrees(amplitude):g}_seed{seed}",
         )

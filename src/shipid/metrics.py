@@ -47,8 +47,9 @@ def _reference(trial: Trial) -> _Reference:
     psi = np.unwrap(trial.psi)
     dx, dy = trial.x - trial.x[e], trial.y - trial.y[e]
     c, s = math.cos(psi[e]), math.sin(psi[e])
-    return _Reference(e, float(trial.t[e]), float(trial.U[e]), psi - psi[e],
-                      dx * c + dy * s, -dx * s + dy * c)
+    return _Reference(
+        e, float(trial.t[e]), float(trial.U[e]), psi - psi[e], dx * c + dy * s, -dx * s + dy * c
+    )
 
 
 def _first_crossing(values: NDArray[np.float64], level: float, start: int) -> float | None:
@@ -63,7 +64,7 @@ def _first_crossing(values: NDArray[np.float64], level: float, start: int) -> fl
 
 
 def _at(values: NDArray[np.float64], fractional_index: float) -> float:
-    k = int(math.floor(fractional_index))
+    k = math.floor(fractional_index)
     if k >= len(values) - 1:
         return float(values[-1])
     f = fractional_index - k
@@ -73,7 +74,7 @@ def _at(values: NDArray[np.float64], fractional_index: float) -> float:
 def infer_kind(trial: Trial) -> Kind:
     """``"zigzag"`` if the commanded rudder changes sign after the execute, else ``"turning"``."""
     ref = _reference(trial)
-    signs = np.sign(trial.delta_c[ref.index:])
+    signs = np.sign(trial.delta_c[ref.index :])
     signs = signs[signs != 0]
     return "zigzag" if np.any(signs != signs[0]) else "turning"
 
@@ -197,8 +198,9 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
         heading_deg=math.degrees(heading),
         execute_time_s=ref.time,
         time_to_second_execute_s=None if at_switch is None else _at(trial.t, at_switch) - ref.time,
-        initial_turning_distance_m=(None if at_switch is None
-                                    else _at(distance, at_switch) - float(distance[ref.index])),
+        initial_turning_distance_m=(
+            None if at_switch is None else _at(distance, at_switch) - float(distance[ref.index])
+        ),
         first_overshoot_deg=_overshoot(change, reversals, 0, heading),
         second_overshoot_deg=_overshoot(-change, reversals, 1, heading),
     )
@@ -219,8 +221,9 @@ def _infer_heading(change: NDArray[np.float64], reversal: int) -> float:
     return math.radians(degrees)
 
 
-def _overshoot(change: NDArray[np.float64], reversals: list[int], which: int,
-               heading: float) -> float | None:
+def _overshoot(
+    change: NDArray[np.float64], reversals: list[int], which: int, heading: float
+) -> float | None:
     """Peak of ``change`` between reversal ``which`` and the next, beyond ``heading``, deg."""
     if len(reversals) <= which:
         return None
@@ -262,8 +265,9 @@ def overshoot_limits(length_over_speed: float) -> tuple[float, float]:
     return 20.0, 40.0
 
 
-def criteria(metrics: TurningMetrics | ZigZagMetrics, length: float,
-             speed: float) -> list[Criterion]:
+def criteria(
+    metrics: TurningMetrics | ZigZagMetrics, length: float, speed: float
+) -> list[Criterion]:
     """The MSC.137(76) criteria a trial's metrics can be judged on.
 
     Turning circles with 35 deg of rudder or more: advance <= 4.5 L, tactical diameter
@@ -279,6 +283,7 @@ def criteria(metrics: TurningMetrics | ZigZagMetrics, length: float,
     speed : float
         Approach speed V, m/s.
     """
+
     def judge(name: str, value: float | None, limit: float, unit: str) -> Criterion:
         return Criterion(name, value, limit, unit, None if value is None else bool(value <= limit))
 
@@ -293,7 +298,9 @@ def criteria(metrics: TurningMetrics | ZigZagMetrics, length: float,
     if rudder == heading == 10:
         first, second = overshoot_limits(length / speed)
         return [
-            judge("initial_turning_distance", metrics.initial_turning_distance_m, 2.5 * length, "m"),
+            judge(
+                "initial_turning_distance", metrics.initial_turning_distance_m, 2.5 * length, "m"
+            ),
             judge("first_overshoot_10_10", metrics.first_overshoot_deg, first, "deg"),
             judge("second_overshoot_10_10", metrics.second_overshoot_deg, second, "deg"),
         ]
@@ -302,8 +309,9 @@ def criteria(metrics: TurningMetrics | ZigZagMetrics, length: float,
     return []
 
 
-def trial_metrics(trial: Trial, length: float, kind: Kind | None = None,
-                  heading: float | None = None) -> dict[str, object]:
+def trial_metrics(
+    trial: Trial, length: float, kind: Kind | None = None, heading: float | None = None
+) -> dict[str, object]:
     """All metrics and applicable criteria of one trial, as a JSON-ready dictionary.
 
     Parameters

@@ -47,14 +47,26 @@ def ship_parameters(ship: Ship) -> NDArray[np.float64]:
     """
     mass = ship.mass_matrix
     rudder = ship.rudder
-    return np.array([
-        ship.L, ship.U0, mass[0, 0], mass[1, 1], mass[1, 2], mass[2, 1], mass[2, 2],
-        rudder.max_angle, rudder.max_rate, rudder.time_constant,
-    ])
+    return np.array(
+        [
+            ship.L,
+            ship.U0,
+            mass[0, 0],
+            mass[1, 1],
+            mass[1, 2],
+            mass[2, 1],
+            mass[2, 2],
+            rudder.max_angle,
+            rudder.max_rate,
+            rudder.time_constant,
+        ]
+    )
 
 
 @njit(cache=True)
-def _fill_monomials(up: float, vp: float, rp: float, delta: float, out: NDArray[np.float64]) -> None:
+def _fill_monomials(
+    up: float, vp: float, rp: float, delta: float, out: NDArray[np.float64]
+) -> None:
     """Powers 0..3 of u', v', r', delta into ``out`` (shape (16,)), row-major (variable, power)."""
     for i, value in enumerate((up, vp, rp, delta)):
         out[4 * i] = 1.0
@@ -64,7 +76,9 @@ def _fill_monomials(up: float, vp: float, rp: float, delta: float, out: NDArray[
 
 
 @njit(cache=True)
-def _term_sum(first: int, stop: int, coef: NDArray[np.float64], monomials: NDArray[np.float64]) -> float:
+def _term_sum(
+    first: int, stop: int, coef: NDArray[np.float64], monomials: NDArray[np.float64]
+) -> float:
     total = 0.0
     for k in range(first, stop):
         f = _FACTOR_INDEX[k]
@@ -74,8 +88,13 @@ def _term_sum(first: int, stop: int, coef: NDArray[np.float64], monomials: NDArr
 
 @njit(cache=True)
 def primed_forces(
-    du: float, v: float, r: float, delta: float, coef: NDArray[np.float64],
-    params: NDArray[np.float64], monomials: NDArray[np.float64],
+    du: float,
+    v: float,
+    r: float,
+    delta: float,
+    coef: NDArray[np.float64],
+    params: NDArray[np.float64],
+    monomials: NDArray[np.float64],
 ) -> tuple[float, float, float]:
     """Nondimensional X', Y', N' of eqs. (2)-(4) at one state (du, v in m/s, r in rad/s).
 

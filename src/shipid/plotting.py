@@ -37,8 +37,12 @@ def _hull_outlines(trial: Trial, length: float, count: int) -> list[np.ndarray]:
     return outlines
 
 
-def trial_figure(trials: Sequence[Trial], labels: Sequence[str] | None = None,
-                 title: str = "", ship_length: float | None = None) -> Figure:
+def trial_figure(
+    trials: Sequence[Trial],
+    labels: Sequence[str] | None = None,
+    title: str = "",
+    ship_length: float | None = None,
+) -> Figure:
     """A two-panel figure comparing one or more trials of the same manoeuvre.
 
     Parameters
@@ -52,8 +56,11 @@ def trial_figure(trials: Sequence[Trial], labels: Sequence[str] | None = None,
         Ship length L, m; if given, ship outlines to scale mark the heading along the
         first trial's track.
     """
-    labels = list(labels) if labels is not None else [t.name or f"trial {i + 1}"
-                                                      for i, t in enumerate(trials)]
+    labels = (
+        list(labels)
+        if labels is not None
+        else [t.name or f"trial {i + 1}" for i, t in enumerate(trials)]
+    )
     fig, (track_ax, time_ax) = plt.subplots(1, 2, figsize=(12, 5.2), layout="constrained")
     styles = ["-", "--", ":", "-."]
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -61,18 +68,29 @@ def trial_figure(trials: Sequence[Trial], labels: Sequence[str] | None = None,
         style, color = styles[i % len(styles)], colors[i % len(colors)]
         track_ax.plot(trial.y, trial.x, style, color=color, label=label)
         time_ax.plot(trial.t, np.degrees(trial.psi), style, color=color, label=f"ψ, {label}")
-        time_ax.plot(trial.t, np.degrees(trial.delta), style, color=color, alpha=0.55,
-                     linewidth=1.0, label=f"δ, {label}")
+        time_ax.plot(
+            trial.t,
+            np.degrees(trial.delta),
+            style,
+            color=color,
+            alpha=0.55,
+            linewidth=1.0,
+            label=f"δ, {label}",
+        )
     if ship_length is not None and trials:
         for outline in _hull_outlines(trials[0], ship_length, count=9):
-            track_ax.fill(outline[:, 0], outline[:, 1], facecolor="none", edgecolor="0.35",
-                          linewidth=0.8)
+            track_ax.fill(
+                outline[:, 0], outline[:, 1], facecolor="none", edgecolor="0.35", linewidth=0.8
+            )
     track_ax.set(xlabel="y, east (m)", ylabel="x, north (m)", title="(a) Trajectory")
     track_ax.set_aspect("equal", adjustable="datalim")
     track_ax.grid(True, alpha=0.3)
     track_ax.legend(loc="best", fontsize="small")
-    time_ax.set(xlabel="time (s)", ylabel="angle (deg)",
-                title="(b) Heading ψ and rudder angle δ (model sign)")
+    time_ax.set(
+        xlabel="time (s)",
+        ylabel="angle (deg)",
+        title="(b) Heading ψ and rudder angle δ (model sign)",
+    )
     time_ax.grid(True, alpha=0.3)
     time_ax.legend(loc="best", fontsize="small", ncol=2)
     if title:

@@ -37,8 +37,18 @@ _SECTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "coefficients": (COEFFICIENT_NAMES, ()),
 }
 _TOP_LEVEL = ("name", "source")
-_POSITIVE = {"L", "U0", "breadth", "draft", "displacement", "m", "Iz", "max_angle_deg",
-             "max_rate_deg_s", "time_constant_s"}
+_POSITIVE = {
+    "L",
+    "U0",
+    "breadth",
+    "draft",
+    "displacement",
+    "m",
+    "Iz",
+    "max_angle_deg",
+    "max_rate_deg_s",
+    "time_constant_s",
+}
 
 
 @dataclass(frozen=True)
@@ -103,11 +113,13 @@ class Ship:
         """
         a = self.added_mass
         mxg = self.m * self.xG
-        return np.array([
-            [self.m - a["Xudot"], 0.0, 0.0],
-            [0.0, self.m - a["Yvdot"], mxg - a["Yrdot"]],
-            [0.0, mxg - a["Nvdot"], self.Iz - a["Nrdot"]],
-        ])
+        return np.array(
+            [
+                [self.m - a["Xudot"], 0.0, 0.0],
+                [0.0, self.m - a["Yvdot"], mxg - a["Yrdot"]],
+                [0.0, mxg - a["Nvdot"], self.Iz - a["Nrdot"]],
+            ]
+        )
 
     def coefficient_vector(self) -> NDArray[np.float64]:
         """The 40 coefficients as an array, shape (40,), in :data:`~shipid.terms.TERMS` order."""

@@ -2,10 +2,10 @@
 
 Integration is classical fourth-order Runge-Kutta at a fixed step no larger than
 ``max_step`` (default 0.05 s), chosen so that every output sample falls on a step; the output
-is the state at the samples ``t = k / rate`` for ``0 <= t < duration``.  Rudder orders and zig-zag
-reversals split the step at their exact times (the reversal found on the cubic Hermite heading
-curve of the step), so the results converge at fourth order whatever the sampling.  The kernel is compiled
-with numba and runs a batch of (coefficient set, manoeuvre) pairs in parallel.
+is the state at the samples ``t = k / rate`` for ``0 <= t < duration``.  Rudder orders and
+zig-zag reversals split the step at their exact times (the reversal found on the cubic Hermite
+heading curve of the step), so results do not depend on where the steps fall.  The kernel is
+compiled with numba and runs a batch of (coefficient set, manoeuvre) pairs in parallel.
 """
 
 from __future__ import annotations
@@ -19,7 +19,14 @@ from numba import njit, prange
 from numpy.typing import ArrayLike, NDArray
 
 from shipid.errors import InputError
-from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag, side_sign, validate_against_limit
+from shipid.manoeuvres import (
+    Manoeuvre,
+    RudderSequence,
+    Turning,
+    ZigZag,
+    side_sign,
+    validate_against_limit,
+)
 from shipid.model import N_STATES, ship_parameters, state_derivative
 from shipid.ship import Ship
 from shipid.terms import COEFFICIENT_NAMES
@@ -59,29 +66,40 @@ def _encode(manoeuvres: Sequence[Manoeuvre], starboard_signs: NDArray[np.float64
     return _Encoded(
         kind=np.array([_ZIGZAG if isinstance(m, ZigZag) else _SCHEDULE for m in manoeuvres]),
         execute_time=np.array([m.execute_time for m in manoeuvres], dtype=float),
-        zigzag_rudder=np.array([
-            m.rudder * side_sign(m.first) * s if isinstance(m, ZigZag) else 0.0
-            for m, s in zip(manoeuvres, starboard_signs, strict=True)
-        ]),
-        zigzag_direction=np.array([
-            side_sign(m.first) if isinstance(m, ZigZag) else 0.0 for m in manoeuvres
-        ]),
+        zigzag_rudder=np.array(
+            [
+                m.rudder * side_sign(m.first) * s if isinstance(m, ZigZag) else 0.0
+                for m, s in zip(manoeuvres, starboard_signs, strict=True)
+            ]
+        ),
+        zigzag_direction=np.array(
+            [side_sign(m.first) if isinstance(m, ZigZag) else 0.0 for m in manoeuvres]
+        ),
         zigzag_heading=np.array([m.heading if isinstance(m, ZigZag) else 0.0 for m in manoeuvres]),
-        zigzag_reference=np.array([
-            m.reference_heading if isinstance(m, ZigZag) and m.reference_heading is not None
-            else np.nan for m in manoeuvres
-        ]),
+        zigzag_reference=np.array(
+            [
+                m.reference_heading
+                if isinstance(m, ZigZag) and m.reference_heading is not None
+                else np.nan
+                for m in manoeuvres
+            ]
+        ),
         knot_time=knot_time,
         knot_value=knot_value,
         n_knots=np.array([len(t) for t, _ in knots], dtype=np.int64),
-        interpolation=np.array([
-            _LINEAR if isinstance(m, RudderSequence) and m.interpolation == "linear" else _HOLD
-            for m in manoeuvres
-        ], dtype=np.int64),
+        interpolation=np.array(
+            [
+                _LINEAR if isinstance(m, RudderSequence) and m.interpolation == "linear" else _HOLD
+                for m in manoeuvres
+            ],
+            dtype=np.int64,
+        ),
     )
 
 
-def _knots(manoeuvre: Manoeuvre, starboard_sign: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _knots(
+    manoeuvre: Manoeuvre, starboard_sign: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Schedule knots (absolute time s, model-sign command rad); a zig-zag has none."""
     if isinstance(manoeuvre, Turning):
         value = manoeuvre.rudder * side_sign(manoeuvre.side) * starboard_sign
@@ -92,8 +110,14 @@ def _knots(manoeuvre: Manoeuvre, starboard_sign: float) -> tuple[NDArray[np.floa
 
 
 @njit(cache=True)
-def _segment_command(t: float, j: int, knot_time: NDArray[np.float64],
-                     knot_value: NDArray[np.float64], n_knots: int, interpolation: int) -> float:
+def _segment_command(
+    t: float,
+    j: int,
+    knot_time: NDArray[np.float64],
+    knot_value: NDArray[np.float64],
+    n_knots: int,
+    interpolation: int,
+) -> float:
     """Scheduled command (rad) at t on segment j (the last knot at or before t; -1: none)."""
     if j < 0:
         return 0.0
@@ -112,8 +136,8 @@ def _last_knot_at(t: float, j: int, knot_time: NDArray[np.float64], n_knots: int
 
 
 @njit(cache=True)
-def _rk4_step(state, t, h, command, coef, params, work):  # type: ignore[no-untyped-def]
-    """Advance ``state`` in place from t by one RK4 step h; ``command`` is (start, mid, end) rad.
+def _rk4_step(state, h, command, coef, params, work):
+    """Advance ``state`` in place by one RK4 step h (s); ``command`` is (start, mid, end), rad.
 
     ``work`` is scratch of shape (6, 16): rows k1..k4, the stage state and the monomials.
     """
@@ -135,8 +159,9 @@ def _rk4_step(state, t, h, command, coef, params, work):  # type: ignore[no-unty
 
 
 @njit(cache=True)
-def _crossing_fraction(psi0: float, r0: float, psi1: float, r1: float, h: float,
-                       target: float, sign: float) -> float:
+def _crossing_fraction(
+    psi0: float, r0: float, psi1: float, r1: float, h: float, target: float, sign: float
+) -> float:
     """Fraction of a step at which the cubic Hermite heading curve reaches ``target`` (rad).
 
     ``sign * (psi - target)`` is negative at the start of the step and >= 0 at its end.
@@ -145,8 +170,12 @@ def _crossing_fraction(psi0: float, r0: float, psi1: float, r1: float, h: float,
     for _ in range(60):
         s = 0.5 * (low + high)
         s2, s3 = s * s, s * s * s
-        psi = ((2 * s3 - 3 * s2 + 1) * psi0 + (s3 - 2 * s2 + s) * h * r0
-               + (-2 * s3 + 3 * s2) * psi1 + (s3 - s2) * h * r1)
+        psi = (
+            (2 * s3 - 3 * s2 + 1) * psi0
+            + (s3 - 2 * s2 + s) * h * r0
+            + (-2 * s3 + 3 * s2) * psi1
+            + (s3 - s2) * h * r1
+        )
         if sign * (psi - target) >= 0.0:
             high = s
         else:
@@ -155,9 +184,24 @@ def _crossing_fraction(psi0: float, r0: float, psi1: float, r1: float, h: float,
 
 
 @njit(cache=True)
-def _integrate_one(initial, coef, params, kind, execute_time, zz_rudder, zz_direction,
-                   zz_heading, zz_reference, knot_time, knot_value, n_knots, interpolation, h,
-                   stride, out):  # type: ignore[no-untyped-def]
+def _integrate_one(
+    initial,
+    coef,
+    params,
+    kind,
+    execute_time,
+    zz_rudder,
+    zz_direction,
+    zz_heading,
+    zz_reference,
+    knot_time,
+    knot_value,
+    n_knots,
+    interpolation,
+    h,
+    stride,
+    out,
+):
     """Integrate one manoeuvre; write samples (x, y, psi, u, v, r, delta, delta_c) into ``out``.
 
     Rudder orders (schedule knots, the zig-zag execute) and the zig-zag reversals split the
@@ -178,13 +222,20 @@ def _integrate_one(initial, coef, params, kind, execute_time, zz_rudder, zz_dire
             j = _last_knot_at(t, j, knot_time, n_knots)
             if kind == _ZIGZAG and not zz_started and t >= execute_time - _TIME_TOLERANCE:
                 reference = state[5] if math.isnan(zz_reference) else zz_reference
-                zz_started, zz_command, zz_target = True, zz_rudder, reference + zz_sign * zz_heading
+                zz_started, zz_command, zz_target = (
+                    True,
+                    zz_rudder,
+                    reference + zz_sign * zz_heading,
+                )
             row = out[step // stride]
             row[0], row[1], row[2] = state[3], state[4], state[5]
             row[3], row[4], row[5] = params[1] + state[0], state[1], state[2]
             row[6] = state[6]
-            row[7] = zz_command if kind == _ZIGZAG else _segment_command(
-                t, j, knot_time, knot_value, n_knots, interpolation)
+            row[7] = (
+                zz_command
+                if kind == _ZIGZAG
+                else _segment_command(t, j, knot_time, knot_value, n_knots, interpolation)
+            )
         if step == total_steps:
             break
         t_end = (step + 1) * h
@@ -193,7 +244,11 @@ def _integrate_one(initial, coef, params, kind, execute_time, zz_rudder, zz_dire
             j = _last_knot_at(t_a, j, knot_time, n_knots)
             if kind == _ZIGZAG and not zz_started and t_a >= execute_time - _TIME_TOLERANCE:
                 reference = state[5] if math.isnan(zz_reference) else zz_reference
-                zz_started, zz_command, zz_target = True, zz_rudder, reference + zz_sign * zz_heading
+                zz_started, zz_command, zz_target = (
+                    True,
+                    zz_rudder,
+                    reference + zz_sign * zz_heading,
+                )
             t_b = t_end
             if j + 1 < n_knots and knot_time[j + 1] < t_b - _TIME_TOLERANCE:
                 t_b = knot_time[j + 1]
@@ -203,30 +258,62 @@ def _integrate_one(initial, coef, params, kind, execute_time, zz_rudder, zz_dire
                 command[0] = command[1] = command[2] = zz_command
             else:
                 command[0] = _segment_command(t_a, j, knot_time, knot_value, n_knots, interpolation)
-                command[1] = _segment_command(0.5 * (t_a + t_b), j, knot_time, knot_value,
-                                              n_knots, interpolation)
+                command[1] = _segment_command(
+                    0.5 * (t_a + t_b), j, knot_time, knot_value, n_knots, interpolation
+                )
                 command[2] = _segment_command(t_b, j, knot_time, knot_value, n_knots, interpolation)
             saved[:] = state
-            _rk4_step(state, t_a, t_b - t_a, command, coef, params, work)
+            _rk4_step(state, t_b - t_a, command, coef, params, work)
             if zz_started and zz_sign * (state[5] - zz_target) >= 0.0:
-                fraction = _crossing_fraction(saved[5], saved[2], state[5], state[2], t_b - t_a,
-                                              zz_target, zz_sign)
+                fraction = _crossing_fraction(
+                    saved[5], saved[2], state[5], state[2], t_b - t_a, zz_target, zz_sign
+                )
                 t_b = t_a + fraction * (t_b - t_a)
                 state[:] = saved
-                _rk4_step(state, t_a, t_b - t_a, command, coef, params, work)
+                _rk4_step(state, t_b - t_a, command, coef, params, work)
                 zz_command, zz_sign = -zz_command, -zz_sign
                 zz_target += 2.0 * zz_sign * zz_heading
             t_a = t_b
 
 
 @njit(cache=True, parallel=True)
-def _integrate_batch(initial, coef, params, kind, execute_time, zz_rudder, zz_direction,
-                     zz_heading, zz_reference, knot_time, knot_value, n_knots, interpolation, h,
-                     stride, out):  # type: ignore[no-untyped-def]
+def _integrate_batch(
+    initial,
+    coef,
+    params,
+    kind,
+    execute_time,
+    zz_rudder,
+    zz_direction,
+    zz_heading,
+    zz_reference,
+    knot_time,
+    knot_value,
+    n_knots,
+    interpolation,
+    h,
+    stride,
+    out,
+):
     for b in prange(out.shape[0]):
-        _integrate_one(initial[b], coef[b], params, kind[b], execute_time[b], zz_rudder[b],
-                       zz_direction[b], zz_heading[b], zz_reference[b], knot_time[b],
-                       knot_value[b], n_knots[b], interpolation[b], h, stride, out[b])
+        _integrate_one(
+            initial[b],
+            coef[b],
+            params,
+            kind[b],
+            execute_time[b],
+            zz_rudder[b],
+            zz_direction[b],
+            zz_heading[b],
+            zz_reference[b],
+            knot_time[b],
+            knot_value[b],
+            n_knots[b],
+            interpolation[b],
+            h,
+            stride,
+            out[b],
+        )
 
 
 def _positive(value: float, what: str) -> float:
@@ -293,8 +380,14 @@ def simulate(
     return trials[0] if single else trials
 
 
-def _simulate_batch(ship: Ship, manoeuvres: list[Manoeuvre], sets: NDArray[np.float64],
-                    duration: float, rate: float, max_step: float) -> list[Trial]:
+def _simulate_batch(
+    ship: Ship,
+    manoeuvres: list[Manoeuvre],
+    sets: NDArray[np.float64],
+    duration: float,
+    rate: float,
+    max_step: float,
+) -> list[Trial]:
     duration = _positive(duration, "duration")
     rate = _positive(rate, "rate")
     max_step = _positive(max_step, "max_step")
@@ -309,7 +402,7 @@ def _simulate_batch(ship: Ship, manoeuvres: list[Manoeuvre], sets: NDArray[np.fl
         )
     manoeuvres = manoeuvres * (size // len(manoeuvres))
     sets = np.ascontiguousarray(np.broadcast_to(sets, (size, sets.shape[1])))
-    n_samples = int(math.floor(duration * rate - 1e-9)) + 1
+    n_samples = math.floor(duration * rate - 1e-9) + 1
     interval = 1.0 / rate
     stride = max(1, math.ceil(interval / max_step - 1e-9))
     starboard = np.sign(sets[:, COEFFICIENT_NAMES.index("Nd")])
@@ -317,11 +410,25 @@ def _simulate_batch(ship: Ship, manoeuvres: list[Manoeuvre], sets: NDArray[np.fl
         raise InputError("coefficient Nd is zero: the rudder cannot turn the ship")
     enc = _encode(manoeuvres, starboard)
     out = np.empty((size, n_samples, _N_OUTPUT))
-    _integrate_batch(np.zeros((size, N_STATES)), sets, ship_parameters(ship), enc.kind,
-                     enc.execute_time, enc.zigzag_rudder, enc.zigzag_direction,
-                     enc.zigzag_heading, enc.zigzag_reference, enc.knot_time, enc.knot_value, enc.n_knots,
-                     enc.interpolation, interval / stride, stride, out)
-    time = np.arange(n_samples) * interval
+    _integrate_batch(
+        np.zeros((size, N_STATES)),
+        sets,
+        ship_parameters(ship),
+        enc.kind,
+        enc.execute_time,
+        enc.zigzag_rudder,
+        enc.zigzag_direction,
+        enc.zigzag_heading,
+        enc.zigzag_reference,
+        enc.knot_time,
+        enc.knot_value,
+        enc.n_knots,
+        enc.interpolation,
+        interval / stride,
+        stride,
+        out,
+    )
+    time = np.linspace(0.0, (n_samples - 1) * interval, n_samples)
     return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)]
 
 

@@ -51,9 +51,11 @@ class Term:
 
     @property
     def column(self) -> str:
-        """The regression column as a readable monomial, e.g. ``"u*v*delta"`` (``"1"`` if constant)."""
+        """The regression column as a monomial, e.g. ``"u*v*delta"`` (``"1"`` if constant)."""
         factors = [
-            var if p == 1 else f"{var}^{p}" for var, p in zip(VARIABLES, self.powers, strict=True) if p
+            var if p == 1 else f"{var}^{p}"
+            for var, p in zip(VARIABLES, self.powers, strict=True)
+            if p
         ]
         return "*".join(factors) or "1"
 

@@ -19,6 +19,7 @@ CSV files carry exactly these column names as their header; Parquet files the sa
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,8 +65,9 @@ class Trial:
         return float(np.median(np.diff(self.data[:, 0])))
 
     @classmethod
-    def from_columns(cls, columns: dict[str, NDArray[np.float64]], name: str = "",
-                     source: str = "trial") -> Trial:
+    def from_columns(
+        cls, columns: dict[str, NDArray[np.float64]], name: str = "", source: str = "trial"
+    ) -> Trial:
         """Build a validated trial from a mapping of column name to array.
 
         Raises
@@ -103,8 +105,11 @@ class Trial:
     @classmethod
     def from_dataframe(cls, frame: pd.DataFrame, name: str = "", source: str = "trial") -> Trial:
         """Build a validated trial from a DataFrame holding (at least) :data:`COLUMNS`."""
-        return cls.from_columns({c: frame[c].to_numpy() for c in frame.columns if c in COLUMNS},
-                                name=name, source=source)
+        return cls.from_columns(
+            {c: frame[c].to_numpy() for c in frame.columns if c in COLUMNS},
+            name=name,
+            source=source,
+        )
 
     def to_csv(self, path: str | Path) -> None:
         """Write the trial to CSV with the header :data:`COLUMNS` (full float precision)."""
@@ -151,7 +156,7 @@ class Trial:
             raise InputError(f"{path}: unknown trial file type {suffix!r}; use .csv or .parquet")
 
 
-def _read_table(path: Path, reader) -> pd.DataFrame:  # type: ignore[no-untyped-def]
+def _read_table(path: Path, reader: Callable[[Path], pd.DataFrame]) -> pd.DataFrame:
     if not path.is_file():
         raise InputError(f"trial file {str(path)!r} does not exist")
     try:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -23,19 +23,19 @@ from shipid.simulate import simulate
 from shipid.trial import Trial
 
 
-class ManoeuvreKind(str, Enum):
+class ManoeuvreKind(StrEnum):
     turning = "turning"
     zigzag = "zigzag"
     prbs = "prbs"
     sequence = "sequence"
 
 
-class Direction(str, Enum):
+class Direction(StrEnum):
     port = "port"
     starboard = "starboard"
 
 
-class TrialKind(str, Enum):
+class TrialKind(StrEnum):
     turning = "turning"
     zigzag = "zigzag"
 
@@ -71,13 +71,27 @@ def _read_sequence(path: Path | None, execute_time: float) -> RudderSequence:
     missing = [c for c in ("t", "delta_c_deg") if c not in frame.columns]
     if missing:
         raise InputError(f"{path}: missing column(s) {', '.join(missing)}")
-    return RudderSequence(frame["t"].to_numpy(float), np.radians(frame["delta_c_deg"].to_numpy(float)),
-                          execute_time=execute_time, name=path.stem)
+    return RudderSequence(
+        frame["t"].to_numpy(float),
+        np.radians(frame["delta_c_deg"].to_numpy(float)),
+        execute_time=execute_time,
+        name=path.stem,
+    )
 
 
-def build_manoeuvre(kind: ManoeuvreKind, ship: Ship, rudder: float | None, heading: float | None,
-                    first: Direction, side: Direction, execute_time: float, hold: float,
-                    duration: float, seed: int, sequence: Path | None) -> Manoeuvre:
+def build_manoeuvre(
+    kind: ManoeuvreKind,
+    ship: Ship,
+    rudder: float | None,
+    heading: float | None,
+    first: Direction,
+    side: Direction,
+    execute_time: float,
+    hold: float,
+    duration: float,
+    seed: int,
+    sequence: Path | None,
+) -> Manoeuvre:
     """The manoeuvre the ``simulate`` options describe (angles given in degrees)."""
     if kind is ManoeuvreKind.sequence:
         return _read_sequence(sequence, execute_time)
@@ -85,9 +99,10 @@ def build_manoeuvre(kind: ManoeuvreKind, ship: Ship, rudder: float | None, headi
     if kind is ManoeuvreKind.turning:
         return Turning(delta, side=side.value, execute_time=execute_time)
     if kind is ManoeuvreKind.prbs:
-        return RudderSequence.prbs(delta, hold_time=hold, duration=duration, seed=seed,
-                                   execute_time=execute_time)
-    heading_deg = rudder if heading is None else heading
+        return RudderSequence.prbs(
+            delta, hold_time=hold, duration=duration, seed=seed, execute_time=execute_time
+        )
+    heading_deg = math.degrees(delta) if heading is None else heading
     if not (math.isfinite(heading_deg) and heading_deg > 0):
         raise InputError(f"--heading must be a positive angle in degrees, got {heading_deg!r}")
     return ZigZag(delta, math.radians(heading_deg), first=first.value, execute_time=execute_time)
@@ -98,10 +113,16 @@ def build_manoeuvre(kind: ManoeuvreKind, ship: Ship, rudder: float | None, headi
 def simulate_command(
     out: Annotated[Path, typer.Option(help="Trial file to write (.csv or .parquet).")],
     ship: ShipOption = "mariner",
-    manoeuvre: Annotated[ManoeuvreKind, typer.Option(help="Manoeuvre type.")] = ManoeuvreKind.zigzag,
+    manoeuvre: Annotated[
+        ManoeuvreKind, typer.Option(help="Manoeuvre type.")
+    ] = ManoeuvreKind.zigzag,
     rudder: Annotated[float | None, typer.Option(help="Rudder angle magnitude, deg.")] = None,
-    heading: Annotated[float | None, typer.Option(
-        help="Zig-zag heading change that reverses the rudder, deg (default: the rudder angle).")] = None,
+    heading: Annotated[
+        float | None,
+        typer.Option(
+            help="Zig-zag heading change that reverses the rudder, deg (default: the rudder angle)."
+        ),
+    ] = None,
     first: Annotated[Direction, typer.Option(help="Zig-zag first execute.")] = Direction.starboard,
     side: Annotated[Direction, typer.Option(help="Turning side.")] = Direction.starboard,
     execute_time: Annotated[float, typer.Option(help="Time of the first rudder order, s.")] = 0.0,
@@ -110,26 +131,44 @@ def simulate_command(
     max_step: Annotated[float, typer.Option(help="Largest integration step, s.")] = 0.05,
     hold: Annotated[float, typer.Option(help="PRBS: time between sign draws, s.")] = 10.0,
     seed: Annotated[int, typer.Option(help="PRBS: random seed.")] = 0,
-    sequence: Annotated[Path | None, typer.Option(
-        help="Sequence: CSV with columns t (s) and delta_c_deg (deg, model sign).")] = None,
-    coefficients: Annotated[Path | None, typer.Option(
-        help="JSON file whose member 'coefficients' replaces the ship's coefficients.")] = None,
+    sequence: Annotated[
+        Path | None,
+        typer.Option(help="Sequence: CSV with columns t (s) and delta_c_deg (deg, model sign)."),
+    ] = None,
+    coefficients: Annotated[
+        Path | None,
+        typer.Option(
+            help="JSON file whose member 'coefficients' replaces the ship's coefficients."
+        ),
+    ] = None,
     plot: Annotated[Path | None, typer.Option(help="Figure to write (.png, .svg).")] = None,
 ) -> None:
     """Simulate a manoeuvre and write the trial (SI units, radians)."""
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise InputError(f"--out {out}: use a .csv or .parquet file name")
     loaded = load_ship_with(ship, coefficients)
-    plan = build_manoeuvre(manoeuvre, loaded, rudder, heading, first, side, execute_time, hold,
-                           duration, seed, sequence)
+    plan = build_manoeuvre(
+        manoeuvre,
+        loaded,
+        rudder,
+        heading,
+        first,
+        side,
+        execute_time,
+        hold,
+        duration,
+        seed,
+        sequence,
+    )
     trial = simulate(loaded, plan, duration=duration, rate=rate, max_step=max_step)
     assert isinstance(trial, Trial)
     figure = trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship_length=loaded.L)
     trial.write(out)
     if plot is not None:
         save_figure(figure, plot)
-    console.print(f"wrote {out} ({len(trial)} samples at {rate:g} Hz)"
-                  + (f" and {plot}" if plot else ""))
+    console.print(
+        f"wrote {out} ({len(trial)} samples at {rate:g} Hz)" + (f" and {plot}" if plot else "")
+    )
 
 
 @app.command("metrics")
@@ -137,18 +176,24 @@ def simulate_command(
 def metrics_command(
     trial_file: Annotated[Path, typer.Argument(help="Trial file (.csv or .parquet).")],
     ship: ShipOption = "mariner",
-    kind: Annotated[TrialKind | None, typer.Option(
-        help="Manoeuvre type (default: inferred from delta_c).")] = None,
-    heading: Annotated[float | None, typer.Option(
-        help="Zig-zag heading angle, deg (default: inferred).")] = None,
+    kind: Annotated[
+        TrialKind | None, typer.Option(help="Manoeuvre type (default: inferred from delta_c).")
+    ] = None,
+    heading: Annotated[
+        float | None, typer.Option(help="Zig-zag heading angle, deg (default: inferred).")
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
 ) -> None:
     """IMO manoeuvring metrics of a trial and the MSC.137(76) criteria they can be judged on."""
     trial = Trial.read(trial_file)
     if heading is not None and not (math.isfinite(heading) and heading > 0):
         raise InputError(f"--heading must be a positive angle in degrees, got {heading!r}")
-    result = trial_metrics(trial, load_ship(ship).L, kind=kind.value if kind else None,
-                           heading=None if heading is None else math.radians(heading))
+    result = trial_metrics(
+        trial,
+        load_ship(ship).L,
+        kind=kind.value if kind else None,
+        heading=None if heading is None else math.radians(heading),
+    )
     if as_json:
         typer.echo(json.dumps(result, indent=2))
         return
@@ -157,13 +202,19 @@ def metrics_command(
     table.add_column("value", justify="right")
     for key, value in result.items():
         if key not in ("kind", "criteria"):
-            table.add_row(key, "not reached" if value is None else
-                          f"{value:.2f}" if isinstance(value, float) else str(value))
+            table.add_row(key, _shown(value))
+    verdict = {True: "[green]pass[/]", False: "[red]FAIL[/]", None: "not reached"}
     for criterion in result["criteria"]:  # type: ignore[attr-defined]
-        verdict = {True: "[green]pass[/]", False: "[red]FAIL[/]", None: "not reached"}
-        value = criterion["value"]
-        shown = "—" if value is None else f"{value:.2f}"
-        table.add_row(f"criterion {criterion['name']}",
-                      f"{shown} <= {criterion['limit']:.2f} {criterion['unit']}: "
-                      f"{verdict[criterion['passed']]}")
+        shown = _shown(criterion["value"])
+        table.add_row(
+            f"criterion {criterion['name']}",
+            f"{shown} <= {criterion['limit']:.2f} {criterion['unit']}: "
+            f"{verdict[criterion['passed']]}",
+        )
     console.print(table)
+
+
+def _shown(value: object) -> str:
+    if value is None:
+        return "not reached"
+    return f"{value:.2f}" if isinstance(value, float) else str(value)

@@ -1,0 +1,120 @@
+import math
+
+import numpy as np
+import pytest
+
+from shipid import Trial, Turning, ZigZag, simulate
+from shipid.metrics import (
+    criteria,
+    infer_kind,
+    overshoot_limits,
+    trial_metrics,
+    turning_metrics,
+    zigzag_metrics,
+)
+
+rad = math.radians
+
+
+def synthetic_trial(t, x, y, psi, delta_c, speed=5.0):
+    zeros = np.zeros_like(t)
+    columns = {
+        "t": t,
+        "x": x,
+        "y": y,
+        "psi": psi,
+        "u": zeros + speed,
+        "v": zeros,
+        "r": np.gradient(psi, t),
+        "delta": delta_c,
+        "delta_c": delta_c,
+        "U": zeros + speed,
+    }
+    return Trial.from_columns(columns, name="synthetic")
+
+
+def test_circle_geometry_gives_exact_advance_transfer_and_diameter():
+    # a straight approach along heading 30 deg, then a starboard circle of radius R at speed V
+    radius, speed, heading0 = 400.0, 5.0, rad(30)
+    t = np.arange(0, 1200, 0.5)
+    turning = t >= 100
+    psi = heading0 + np.where(turning, (t - 100) * speed / radius, 0.0)
+    along = np.where(turning, radius * np.sin(psi - heading0), speed * (t - 100))
+    across = np.where(turning, radius * (1 - np.cos(psi - heading0)), 0.0)
+    x = 50 + along * np.cos(heading0) - across * np.sin(heading0)
+    y = -20 + along * np.sin(heading0) + across * np.cos(heading0)
+    trial = synthetic_trial(t, x, y, psi, np.where(turning, -rad(35), 0.0), speed)
+    m = turning_metrics(trial)
+    assert m.side == "starboard" and m.execute_time_s == 100.0
+    assert m.advance_m == pytest.approx(radius, rel=1e-5)
+    assert m.transfer_m == pytest.approx(radius, rel=1e-5)
+    assert m.tactical_diameter_m == pytest.approx(2 * radius, rel=1e-5)
+    assert m.steady_turning_diameter_m == pytest.approx(2 * radius, rel=1e-9)
+    assert m.speed_loss == pytest.approx(0.0, abs=1e-12)
+
+
+def test_overshoots_of_a_synthetic_zigzag():
+    # heading 15 sin(2 pi t / 100) deg after the execute at t = 0, rudder reversed at +/-10 deg
+    t = np.arange(0, 400, 0.5)
+    psi = rad(15) * np.sin(2 * np.pi * t / 100)
+    command = np.empty_like(t)
+    sign, state = -1.0, 1.0  # model sign -1 is starboard; switch at |psi| = 10 deg
+    for k, p in enumerate(psi):
+        if state * p >= rad(10):
+            sign, state = -sign, -state
+        command[k] = rad(20) * sign
+    trial = synthetic_trial(t, 5.0 * t, np.zeros_like(t), psi, command)
+    m = zigzag_metrics(trial)
+    assert m.heading_deg == pytest.approx(10) and m.rudder_deg == pytest.approx(20)
+    assert m.first_overshoot_deg == pytest.approx(5.0, abs=1e-3)
+    assert m.second_overshoot_deg == pytest.approx(5.0, abs=1e-3)
+    expected_time = 100 * math.asin(10 / 15) / (2 * np.pi)
+    assert m.time_to_second_execute_s == pytest.approx(expected_time, abs=0.01)
+    assert m.initial_turning_distance_m == pytest.approx(5.0 * expected_time, abs=0.05)
+
+
+def test_overshoot_limits_by_length_over_speed():
+    assert overshoot_limits(5) == (10.0, 25.0)
+    assert overshoot_limits(20.85) == pytest.approx((5 + 0.5 * 20.85, 17.5 + 0.75 * 20.85))
+    assert overshoot_limits(35) == (20.0, 40.0)
+
+
+def test_mariner_fails_the_tactical_diameter_criterion(mariner):
+    for side in ("port", "starboard"):
+        trial = simulate(mariner, Turning(rad(35), side), duration=700)
+        result = trial_metrics(trial, mariner.L)
+        verdicts = {c["name"]: c for c in result["criteria"]}
+        assert verdicts["advance"]["passed"] is True
+        assert verdicts["tactical_diameter"]["passed"] is False
+        assert 6.2 < result["tactical_diameter_m"] / mariner.L < 6.8  # "about 6.4 L"
+        assert result["length_over_speed_s"] == pytest.approx(20.85, abs=0.01)
+
+
+def test_mariner_zigzags_pass_their_criteria_and_kind_is_inferred(mariner):
+    trial = simulate(mariner, ZigZag(rad(10), rad(10), first="port"), duration=300)
+    assert infer_kind(trial) == "zigzag"
+    result = trial_metrics(trial, mariner.L)
+    assert result["first_execute"] == "port" and result["heading_deg"] == 10
+    assert {c["name"] for c in result["criteria"]} == {
+        "initial_turning_distance",
+        "first_overshoot_10_10",
+        "second_overshoot_10_10",
+    }
+    assert all(c["passed"] for c in result["criteria"])
+    assert 0 < result["first_overshoot_deg"] < 10
+
+
+def test_short_trials_report_events_as_not_reached(mariner):
+    turn = simulate(mariner, Turning(rad(35)), duration=60)
+    m = turning_metrics(turn)
+    assert (
+        m.advance_m is None
+        and m.tactical_diameter_m is None
+        and m.steady_turning_diameter_m is None
+    )
+    verdicts = criteria(m, mariner.L, m.approach_speed_m_s)
+    assert [c.passed for c in verdicts] == [None, None]
+    assert (
+        criteria(turning_metrics(simulate(mariner, Turning(rad(20)), duration=60)), mariner.L, 7.7)
+        == []
+    )

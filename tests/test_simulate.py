@@ -1,0 +1,187 @@
+"""The simulator against the independent reference results of ../shared/notes/mariner.md."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from shipid import InputError, RudderSequence, Turning, ZigZag, simulate
+from shipid.model import ship_parameters, state_derivative
+
+rad = math.radians
+
+
+def heading_extrema_deg(trial, count):
+    """Heading at the first ``count`` yaw-rate sign changes, refined by a parabola, deg."""
+    psi = np.degrees(trial.psi)
+    turns = np.flatnonzero(np.sign(trial.r[1:]) != np.sign(trial.r[:-1]))
+    turns = turns[turns > 0][:count]
+    a, b, c = psi[turns - 1], psi[turns], psi[turns + 1]
+    return b - 0.125 * (a - c) ** 2 / (a - 2 * b + c)
+
+
+def crossing(trial, level):
+    """(x, y) where psi first passes ``level`` (rad, negative: port turn), interpolated."""
+    k = int(np.flatnonzero(trial.psi <= level)[0])
+    f = (level - trial.psi[k - 1]) / (trial.psi[k] - trial.psi[k - 1])
+    return (
+        trial.x[k - 1] + f * (trial.x[k] - trial.x[k - 1]),
+        trial.y[k - 1] + f * (trial.y[k] - trial.y[k - 1]),
+    )
+
+
+def test_mss_zigzag_20_20_heading_extrema(mariner):
+    # MSS settings: zero initial state, first order at 9.5 s, switching on the absolute heading
+    zigzag = ZigZag(rad(20), rad(20), first="starboard", execute_time=9.5, reference_heading=0.0)
+    trial = simulate(mariner, zigzag, duration=400, rate=10)
+    np.testing.assert_allclose(heading_extrema_deg(trial, 3), [27.80, -26.32, 27.21], atol=0.03)
+
+
+def test_mss_turning_circle_35_deg(mariner):
+    # model delta = +35 deg turns the Mariner to port; first order at 99.5 s
+    trial = simulate(
+        mariner, Turning(rad(35), side="port", execute_time=99.5), duration=700, rate=10
+    )
+    assert trial.delta_c.max() == pytest.approx(rad(35))
+    x90, _ = crossing(trial, -math.pi / 2)
+    _, y180 = crossing(trial, -math.pi)
+    assert x90 == pytest.approx(1448.1, abs=0.05)
+    assert -y180 == pytest.approx(1027.6, abs=0.05)
+
+
+def test_fixed_step_rk4_agrees_with_adaptive_solve_ivp(mariner):
+    turn = Turning(rad(25), side="starboard", execute_time=0.0)
+    trial = simulate(mariner, turn, duration=200, rate=1)
+    coef, params = mariner.coefficient_vector(), ship_parameters(mariner)
+    scratch = np.empty(16)
+
+    def rhs(t, state):
+        out = np.empty(7)
+        state_derivative(state, -rad(25), coef, params, out, scratch)
+        return out
+
+    ref = solve_ivp(
+        rhs, (0, 199), np.zeros(7), t_eval=trial.t, rtol=1e-11, atol=1e-11, method="DOP853"
+    )
+    np.testing.assert_allclose(trial.psi, ref.y[5], atol=1e-6)
+    np.testing.assert_allclose(trial.x, ref.y[3], atol=1e-4)
+    np.testing.assert_allclose(trial.delta, ref.y[6], atol=1e-6)
+
+
+def test_results_do_not_depend_on_the_step(mariner):
+    zigzag = ZigZag(rad(15), rad(15), execute_time=3.3)
+    coarse = simulate(mariner, zigzag, duration=300, rate=2, max_step=0.1)
+    fine = simulate(mariner, zigzag, duration=300, rate=2, max_step=0.01)
+    assert np.max(np.abs(np.degrees(coarse.psi - fine.psi))) < 1e-3
+    assert np.max(np.hypot(coarse.x - fine.x, coarse.y - fine.y)) < 1e-2
+
+
+def test_sampling_columns_and_rudder_actuator(mariner):
+    trial = simulate(
+        mariner, Turning(rad(35), side="starboard", execute_time=10.0), duration=300, rate=2
+    )
+    assert len(trial) == 600 and trial.t[-1] == 299.5
+    assert np.all(trial.delta_c[trial.t < 10] == 0) and np.all(
+        trial.delta_c[trial.t >= 10] == -rad(35)
+    )
+    rate = np.abs(np.diff(trial.delta)) / np.diff(trial.t)
+    assert rate.max() <= rad(5) * (1 + 1e-9)
+    np.testing.assert_allclose(trial.U, np.hypot(trial.u, trial.v))
+    assert trial.r[-1] > 0  # starboard: heading increasing
+
+
+def test_speed_falls_and_the_turn_settles(mariner):
+    trial = simulate(mariner, Turning(rad(35), "starboard"), duration=900, rate=1)
+    assert trial.U[-1] < 0.85 * trial.U[0]
+    last = trial.t > 840
+    assert np.ptp(trial.r[last]) < 1e-3 * np.abs(trial.r[last]).mean()
+
+
+def test_straight_running_without_asymmetry_stays_straight(symmetric_mariner, mariner):
+    still = RudderSequence([0.0], [0.0])
+    trial = simulate(symmetric_mariner, still, duration=300)
+    assert np.max(np.abs(trial.psi)) == 0 and np.max(np.abs(trial.y)) == 0
+    drifting = simulate(mariner, still, duration=300)
+    assert drifting.psi[-1] > rad(1)  # the real Mariner's asymmetry turns it slowly to starboard
+
+
+@settings(max_examples=8, deadline=None)
+@given(rudder=st.floats(2, 40), heading=st.floats(2, 30), execute=st.floats(0, 20))
+def test_mirrored_manoeuvres_mirror_the_track(symmetric_mariner, rudder, heading, execute):
+    port, starboard = (
+        simulate(
+            symmetric_mariner,
+            ZigZag(rad(rudder), rad(heading), first=side, execute_time=execute),
+            duration=200,
+        )
+        for side in ("port", "starboard")
+    )
+    for column in ("y", "psi", "v", "r", "delta", "delta_c"):
+        np.testing.assert_allclose(getattr(port, column), -getattr(starboard, column), atol=1e-9)
+    np.testing.assert_allclose(port.x, starboard.x, atol=1e-9)
+
+
+def test_port_and_starboard_differ_with_asymmetry(mariner):
+    port, starboard = (
+        simulate(mariner, Turning(rad(35), side), duration=600) for side in ("port", "starboard")
+    )
+    assert abs(abs(port.y[-1]) - abs(starboard.y[-1])) > 10
+
+
+def test_batch_equals_single_runs_and_broadcasts_coefficients(mariner):
+    manoeuvres = [
+        Turning(rad(20), "port"),
+        ZigZag(rad(10), rad(10)),
+        RudderSequence.prbs(rad(10), 15, 300, seed=1),
+    ]
+    batch = simulate(mariner, manoeuvres, duration=120)
+    for m, trial in zip(manoeuvres, batch, strict=True):
+        np.testing.assert_array_equal(trial.data, simulate(mariner, m, duration=120).data)
+        assert trial.name == m.label
+    sets = np.tile(mariner.coefficient_vector(), (3, 1))
+    sets[1, 0] *= 2
+    runs = simulate(mariner, manoeuvres[0], coefficients=sets, duration=120)
+    np.testing.assert_array_equal(runs[0].data, runs[2].data)
+    assert not np.array_equal(runs[0].u, runs[1].u)
+    with pytest.raises(InputError, match="cannot be paired"):
+        simulate(mariner, manoeuvres[:2], coefficients=sets)
+
+
+def test_rudder_sequence_interpolation(mariner):
+    hold = simulate(mariner, RudderSequence([0, 10], [0.1, 0.2]), duration=20, rate=4)
+    linear = simulate(
+        mariner, RudderSequence([0, 10], [0.1, 0.2], interpolation="linear"), duration=20, rate=4
+    )
+    at5 = hold.t == 5.0
+    assert hold.delta_c[at5] == pytest.approx(0.1) and linear.delta_c[at5] == pytest.approx(0.15)
+    assert hold.delta_c[-1] == linear.delta_c[-1] == pytest.approx(0.2)
+    prbs = RudderSequence.prbs(rad(10), 10, 100, seed=3)
+    assert np.array_equal(prbs.command, RudderSequence.prbs(rad(10), 10, 100, seed=3).command)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"duration": 0}, "duration must be a positive number"),
+        ({"duration": -5}, "duration must be a positive number"),
+        ({"rate": float("nan")}, "rate must be a positive number"),
+        ({"rate": "fast"}, "rate must be a positive number"),
+    ],
+)
+def test_bad_simulation_settings(mariner, kwargs, message):
+    with pytest.raises(InputError, match=message):
+        simulate(mariner, Turning(rad(10)), **kwargs)
+
+
+def test_bad_manoeuvres(mariner):
+    with pytest.raises(InputError, match="exceeds the ship's limit of 40 deg"):
+        simulate(mariner, Turning(rad(45)))
+    with pytest.raises(InputError, match="positive angle"):
+        ZigZag(rad(10), -rad(5))
+    with pytest.raises(InputError, match="side must be"):
+        Turning(rad(10), side="left")
+    with pytest.raises(InputError, match="strictly increasing"):
+        RudderSequence([0, 0], [0.1, 0.2])
