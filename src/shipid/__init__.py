@@ -1,7 +1,18 @@
-"""shipid: ship manoeuvring system identification with the Abkowitz model."""
+"""shipid: ship manoeuvring system identification with the Abkowitz model.
+
+>>> import numpy as np, shipid
+>>> ship = shipid.load_ship("mariner")
+>>> trial = shipid.simulate(ship, shipid.ZigZag(np.radians(20), np.radians(20)), duration=300)
+>>> len(trial), float(trial.t[1])
+(600, 0.5)
+>>> round(shipid.zigzag_metrics(trial).first_overshoot_deg, 1)
+7.8
+"""
 
 from shipid.errors import InputError
 from shipid.manoeuvres import RudderSequence, Turning, ZigZag, paper_training_set
+from shipid.metrics import criteria, trial_metrics, turning_metrics, zigzag_metrics
+from shipid.plotting import save_figure, trial_figure
 from shipid.ship import Ship, load_coefficients, load_ship
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES, TERMS
@@ -17,8 +28,14 @@ __all__ = [
     "Trial",
     "Turning",
     "ZigZag",
+    "criteria",
     "load_coefficients",
     "load_ship",
     "paper_training_set",
+    "save_figure",
     "simulate",
+    "trial_figure",
+    "trial_metrics",
+    "turning_metrics",
+    "zigzag_metrics",
 ]
