@@ -118,3 +118,12 @@ def test_short_trials_report_events_as_not_reached(mariner):
         criteria(turning_metrics(simulate(mariner, Turning(rad(20)), duration=60)), mariner.L, 7.7)
         == []
     )
+
+
+def test_zigzag_that_never_reaches_its_heading_reports_no_events(mariner):
+    weak = mariner.with_coefficients({"Nd": -5e-5, "Yd": 10e-5})
+    trial = simulate(weak, ZigZag(rad(5), rad(30)), duration=100)
+    with pytest.raises(Exception, match="never reversed"):
+        zigzag_metrics(trial)
+    m = zigzag_metrics(trial, heading=rad(30))
+    assert m.first_overshoot_deg is None and m.time_to_second_execute_s is None

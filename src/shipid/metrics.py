@@ -179,17 +179,19 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
     trial : Trial
     heading : float, optional
         The zig-zag heading angle, rad.  If omitted it is inferred as the whole degree of
-        heading change bracketed by the samples around the first rudder reversal.
+        heading change bracketed by the samples around the first rudder reversal.  With it, a
+        record whose rudder is never reversed (a model that never reaches the heading) gets
+        ``None`` for every event.
     """
     ref = _reference(trial)
     reversals = _reversals(trial.delta_c, ref.index)
-    if not reversals:
+    if not reversals and heading is None:
         raise InputError(f"trial {trial.name!r}: the rudder is never reversed; not a zig-zag")
-    first = reversals[0]
-    sign = 1.0 if ref.heading_change[first] >= 0 else -1.0
+    decisive = reversals[0] if reversals else int(np.argmax(np.abs(ref.heading_change)))
+    sign = 1.0 if ref.heading_change[decisive] >= 0 else -1.0
     change = sign * ref.heading_change
     if heading is None:
-        heading = _infer_heading(change, first)
+        heading = _infer_heading(change, reversals[0])
     at_switch = _first_crossing(change, heading, ref.index)
     distance = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(trial.x), np.diff(trial.y)))])
     return ZigZagMetrics(
