@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce test lint benchmark clean
+.PHONY: reproduce test lint benchmark generate clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,10 @@ lint: $(STAMP)
 
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py
+
+generate: $(STAMP)
+	$(BIN)/python -c "from shipid.terms import regenerate_compiled_polynomial as g; g()"
+	$(BIN)/ruff format src/shipid/dynamics.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

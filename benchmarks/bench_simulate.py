@@ -2,7 +2,7 @@
 
 Run on demand (not part of the test suite):  .venv/bin/python benchmarks/bench_simulate.py
 
-Both integrate the same right-hand side (``shipid.model.state_derivative``); solve_ivp uses
+Both integrate the same right-hand side (``shipid.dynamics.state_derivative``); solve_ivp uses
 RK45 with rtol = 1e-8 and handles the zig-zag's rudder reversals with terminal events.  Times
 are medians of repeated runs after a warm-up; the batch rows time one call simulating many
 manoeuvres (or coefficient sets) on all cores.
@@ -18,7 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from shipid import Turning, ZigZag, load_ship, simulate
-from shipid.model import ship_parameters, state_derivative
+from shipid.dynamics import ship_parameters, state_derivative
 
 DURATION, RATE = 300.0, 2.0
 
@@ -34,7 +34,7 @@ def median_time(function, repeat: int) -> float:
 
 def solve_ivp_run(ship, manoeuvre):
     """The baseline: piecewise solve_ivp between rudder orders, sampled at RATE."""
-    coef, params, scratch = ship.coefficient_vector(), ship_parameters(ship), np.empty(16)
+    coef, params = ship.coefficient_vector(), ship_parameters(ship)
     starboard = ship.starboard_rudder_sign()
     side = manoeuvre.first if isinstance(manoeuvre, ZigZag) else manoeuvre.side
     direction = 1.0 if side == "starboard" else -1.0
@@ -43,7 +43,7 @@ def solve_ivp_run(ship, manoeuvre):
 
     def rhs(t, state):
         out = np.empty(7)
-        state_derivative(state, command, coef, params, out, scratch)
+        state_derivative(state, command, coef, params, out)
         return out
 
     t0, state, pieces = 0.0, np.zeros(7), []
