@@ -49,11 +49,17 @@ def load_ship_with(ship: str, coefficients: Path | None) -> Ship:
     return loaded.with_coefficients(load_coefficients(coefficients)) if coefficients else loaded
 
 
+def positive_radians(degrees: float, flag: str) -> float:
+    """An angle flag given in degrees, checked positive and finite, in radians."""
+    if not (math.isfinite(degrees) and degrees > 0):
+        raise InputError(f"{flag} must be a positive angle in degrees, got {degrees!r}")
+    return math.radians(degrees)
+
+
 def _rudder_radians(rudder: float | None, ship: Ship, what: str) -> float:
     if rudder is None:
         raise InputError(f"--rudder is required for {what}")
-    if not (math.isfinite(rudder) and rudder > 0):
-        raise InputError(f"--rudder must be a positive angle in degrees, got {rudder!r}")
+    positive_radians(rudder, "--rudder")
     limit = math.degrees(ship.rudder.max_angle)
     if rudder > limit:
         raise InputError(f"--rudder {rudder:g} deg exceeds the ship's limit of {limit:g} deg")
@@ -102,10 +108,8 @@ def build_manoeuvre(
         return RudderSequence.prbs(
             delta, hold_time=hold, duration=duration, seed=seed, execute_time=execute_time
         )
-    heading_deg = math.degrees(delta) if heading is None else heading
-    if not (math.isfinite(heading_deg) and heading_deg > 0):
-        raise InputError(f"--heading must be a positive angle in degrees, got {heading_deg!r}")
-    return ZigZag(delta, math.radians(heading_deg), first=first.value, execute_time=execute_time)
+    angle = delta if heading is None else positive_radians(heading, "--heading")
+    return ZigZag(delta, angle, first=first.value, execute_time=execute_time)
 
 
 @app.command("simulate")
@@ -186,13 +190,11 @@ def metrics_command(
 ) -> None:
     """IMO manoeuvring metrics of a trial and the MSC.137(76) criteria they can be judged on."""
     trial = Trial.read(trial_file)
-    if heading is not None and not (math.isfinite(heading) and heading > 0):
-        raise InputError(f"--heading must be a positive angle in degrees, got {heading!r}")
     result = trial_metrics(
         trial,
         load_ship(ship).L,
         kind=kind.value if kind else None,
-        heading=None if heading is None else math.radians(heading),
+        heading=None if heading is None else positive_radians(heading, "--heading"),
     )
     if as_json:
         typer.echo(json.dumps(result, indent=2))
