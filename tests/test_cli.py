@@ -124,3 +124,52 @@ def test_bad_trial_file_for_metrics(tmp_path):
     path.write_text("t,x,y\n0,0,0\n1,1,1\n")
     result = run("metrics", path, "--json")
     assert result.exit_code == 2 and "missing column(s) psi" in result.stderr
+
+
+def test_noise_option_is_seeded(tmp_path):
+    paths = [tmp_path / f"{name}.csv" for name in ("a", "b", "c")]
+    for path, seed in zip(paths, (7, 7, 8), strict=True):
+        result = run(
+            "simulate",
+            "--rudder",
+            20,
+            "--duration",
+            60,
+            "--noise",
+            "relative:0.01",
+            "--seed",
+            seed,
+            "--out",
+            path,
+        )
+        assert result.exit_code == 0, result.output
+    a, b, c = (Trial.read(p) for p in paths)
+    assert (a.data == b.data).all() and not (a.data == c.data).all()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--noise", "loud"], "unknown noise spec"),
+        (["--noise", "relative:-1"], "non-negative"),
+    ],
+)
+def test_bad_noise_exits_2(tmp_path, args, message):
+    result = run("simulate", "--rudder", 20, "--out", tmp_path / "t.csv", *args)
+    assert result.exit_code == 2 and message in result.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_seed_must_be_an_integer(tmp_path):
+    result = run(
+        "simulate",
+        "--rudder",
+        20,
+        "--noise",
+        "sensor",
+        "--seed",
+        "1.5",
+        "--out",
+        tmp_path / "t.csv",
+    )
+    assert result.exit_code == 2 and list(tmp_path.iterdir()) == []

@@ -17,6 +17,7 @@ from shipid.cli._app import app, console, reports_input_errors
 from shipid.errors import InputError
 from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
 from shipid.metrics import trial_metrics
+from shipid.noise import parse_noise
 from shipid.plotting import save_figure, trial_figure
 from shipid.ship import Ship, load_coefficients, load_ship
 from shipid.simulate import simulate
@@ -134,7 +135,13 @@ def simulate_command(
     rate: Annotated[float, typer.Option(help="Output sampling rate, Hz.")] = 2.0,
     max_step: Annotated[float, typer.Option(help="Largest integration step, s.")] = 0.05,
     hold: Annotated[float, typer.Option(help="PRBS: time between sign draws, s.")] = 10.0,
-    seed: Annotated[int, typer.Option(help="PRBS: random seed.")] = 0,
+    seed: Annotated[int, typer.Option(help="Random seed of the PRBS and of the noise.")] = 0,
+    noise: Annotated[
+        str | None,
+        typer.Option(
+            help="Measurement noise: relative:K (K x each channel's std), sensor, sensor+drift."
+        ),
+    ] = None,
     sequence: Annotated[
         Path | None,
         typer.Option(help="Sequence: CSV with columns t (s) and delta_c_deg (deg, model sign)."),
@@ -164,8 +171,11 @@ def simulate_command(
         seed,
         sequence,
     )
+    noise_model = parse_noise(noise) if noise is not None else None
     trial = simulate(loaded, plan, duration=duration, rate=rate, max_step=max_step)
     assert isinstance(trial, Trial)
+    if noise_model is not None:
+        trial = noise_model.apply(trial, seed=seed)
     figure = trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship_length=loaded.L)
     trial.write(out)
     if plot is not None:

@@ -1,0 +1,66 @@
+import math
+
+import numpy as np
+import pytest
+
+from shipid import InputError, ZigZag, simulate
+from shipid.noise import MOTION, SENSOR, NoiseModel, parse_noise
+
+
+@pytest.fixture(scope="module")
+def clean(mariner):
+    return simulate(mariner, ZigZag(math.radians(20), math.radians(20)), duration=600, rate=10)
+
+
+def test_relative_noise_has_the_requested_size(clean):
+    noisy = parse_noise("relative:0.01").apply(clean, seed=7)
+    for channel in MOTION:
+        added = getattr(noisy, channel) - getattr(clean, channel)
+        expected = 0.01 * np.std(getattr(clean, channel))
+        assert np.std(added) == pytest.approx(expected, rel=0.05)
+        assert abs(np.mean(added)) < 4 * expected / math.sqrt(len(clean))
+    np.testing.assert_array_equal(noisy.delta, clean.delta)  # relative noise leaves the rudder
+    np.testing.assert_array_equal(noisy.delta_c, clean.delta_c)
+    np.testing.assert_array_equal(noisy.t, clean.t)
+    np.testing.assert_allclose(noisy.U, np.hypot(noisy.u, noisy.v))
+
+
+def test_sensor_preset_and_drift(clean):
+    noisy = parse_noise("sensor").apply(clean, seed=1)
+    assert np.std(noisy.x - clean.x) == pytest.approx(SENSOR["x"], rel=0.05)
+    assert np.std(noisy.delta - clean.delta) == pytest.approx(SENSOR["delta"], rel=0.05)
+    drifting = NoiseModel(drift={"psi": (0.0, 1e-4)}).apply(clean, seed=3)
+    added = drifting.psi - clean.psi
+    rate = np.polyfit(clean.t, added, 1)[0]
+    assert added[0] == 0 and rate != 0
+    np.testing.assert_allclose(added, rate * clean.t, atol=1e-12)
+    assert not np.array_equal(parse_noise("sensor+drift").apply(clean, seed=1).psi, noisy.psi)
+
+
+def test_same_seed_same_record_bit_for_bit(clean):
+    model = parse_noise("relative:0.02")
+    assert np.array_equal(model.apply(clean, seed=5).data, model.apply(clean, seed=5).data)
+    assert not np.array_equal(model.apply(clean, seed=5).data, model.apply(clean, seed=6).data)
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ("gaussian", "unknown noise spec"),
+        ("relative:-0.1", "non-negative"),
+        ("relative:abc", "needs a number"),
+        ("sensor:2", "unknown noise spec"),
+    ],
+)
+def test_bad_noise_specs(spec, message):
+    with pytest.raises(InputError, match=message):
+        parse_noise(spec)
+
+
+def test_bad_models_and_seeds(clean):
+    with pytest.raises(InputError, match="unknown channel"):
+        NoiseModel(sigma={"z": 1.0})
+    with pytest.raises(InputError, match="non-negative"):
+        NoiseModel(sigma={"x": -1.0})
+    with pytest.raises(InputError, match="seed must be an integer"):
+        parse_noise("sensor").apply(clean, seed=1.5)
