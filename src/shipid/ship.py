@@ -253,6 +253,18 @@ def load_coefficients(path: str | Path) -> dict[str, float]:
     nondimensional values; names it leaves out keep the ship's values when applied with
     :meth:`Ship.with_coefficients`.
     """
+    return read_coefficient_document(path)[1]
+
+
+def read_coefficient_document(path: str | Path) -> tuple[dict[str, Any], dict[str, float]]:
+    """The whole JSON document of a coefficient file, and its validated ``coefficients``.
+
+    Raises
+    ------
+    InputError
+        If the file is missing or not JSON, lacks the member, or holds an unknown name or a
+        value that is not a finite number.
+    """
     path = Path(path)
     try:
         document = json.loads(path.read_text(encoding="utf-8"))
@@ -266,4 +278,5 @@ def load_coefficients(path: str | Path) -> dict[str, float]:
     unknown = sorted(set(members) - set(COEFFICIENT_NAMES))
     if unknown:
         raise InputError(f"{path}: unknown coefficient name(s) {', '.join(unknown)}")
-    return {name: _finite_number(v, f"{path}: coefficient {name}") for name, v in members.items()}
+    values = {name: _finite_number(v, f"{path}: coefficient {name}") for name, v in members.items()}
+    return document, values

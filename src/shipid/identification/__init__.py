@@ -1,0 +1,74 @@
+"""Identification of the Abkowitz coefficients from trials (the paper's sections II-B to IV).
+
+The data flow, one module per box::
+
+    trials ──► derivatives (accelerations) ──► regression (features and targets, eqs. 9-15)
+           ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
+           ──► results (coefficients, errors, tables, JSON)
+
+:func:`identify` runs the chain; the pieces are public for finer control.
+"""
+
+from shipid.identification.derivatives import (
+    DERIVATIVES,
+    CentralDifference,
+    DerivativeEstimate,
+    DerivativeEstimator,
+    FivePointDifference,
+    ForwardDifference,
+    SavitzkyGolay,
+    SmoothingSpline,
+    derivative_estimator,
+)
+from shipid.identification.estimators import (
+    CrossValidatedRidge,
+    LeastAbsoluteDeviation,
+    LeastSquares,
+    LinearEpsilonSVR,
+    SklearnSVR,
+    standardise,
+    svr_objective,
+)
+from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
+from shipid.identification.regression import RegressionProblem, build_problem, feature_matrix
+from shipid.identification.results import IdentifiedCoefficients
+from shipid.identification.search import (
+    C_GRID,
+    EPSILON_GRID,
+    SearchResult,
+    search_hyperparameters,
+)
+from shipid.identification.svr_solver import SVRSolution, solve_svr
+
+__all__ = [
+    "C_GRID",
+    "DERIVATIVES",
+    "EPSILON_GRID",
+    "METHODS",
+    "CentralDifference",
+    "CrossValidatedRidge",
+    "DerivativeEstimate",
+    "DerivativeEstimator",
+    "FivePointDifference",
+    "ForwardDifference",
+    "IdentifiedCoefficients",
+    "LeastAbsoluteDeviation",
+    "LeastSquares",
+    "LinearEpsilonSVR",
+    "RegressionProblem",
+    "SVRSolution",
+    "SavitzkyGolay",
+    "SearchResult",
+    "SklearnSVR",
+    "SmoothingSpline",
+    "build_problem",
+    "derivative_estimator",
+    "feature_matrix",
+    "fit_problem",
+    "identify",
+    "make_estimator",
+    "search_hyperparameters",
+    "solve_svr",
+    "standardise",
+    "svr_objective",
+]

@@ -1,0 +1,212 @@
+"""Acceleration estimators: time derivatives of sampled signals, selectable by name.
+
+Every estimator takes the signals of one trial, shape (n, k), sampled uniformly every ``dt``
+seconds, and returns a :class:`DerivativeEstimate`: the indices of the samples it keeps, the
+signal values there and their time derivatives (units of the signal per second).  Estimators
+never reach across the ends of a trial; a sample whose stencil would, is dropped:
+
+============  ==========================================  ==============================
+name          estimate at sample k                        samples dropped
+============  ==========================================  ==============================
+``euler``     (x[k+1] - x[k]) / dt, the paper's eq. (12)  the last one
+``central``   (x[k+1] - x[k-1]) / (2 dt), 2nd order       the first and the last
+``central4``  5-point stencil, 4th order                  two at each end
+``savgol``    Savitzky-Golay: derivative of the           (window - 1) / 2 at each end
+              least-squares polynomial of ``order``
+              over a centred ``window``
+``spline``    derivative of a cubic smoothing spline      ``trim`` at each end (default 3)
+              with its penalty chosen by generalised
+              cross-validation
+============  ==========================================  ==============================
+
+The finite differences return the measured values at the kept samples.  ``savgol`` and
+``spline`` return their own smoothed values when ``smooth_states`` is true (the default), so
+that states and derivatives come from the same fit; this matters for noisy data, where the
+regressors are noisy too.  The spline's natural end conditions bias the derivative in the last
+few samples of a trial, hence its ``trim`` (on the paper's clean training set, least squares
+after the spline has a worst coefficient error of 216 % with ``trim=0``, 62 % with 1, 11 % with 3).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.interpolate import make_smoothing_spline
+from scipy.signal import savgol_filter
+
+from shipid.errors import InputError
+
+
+@dataclass(frozen=True)
+class DerivativeEstimate:
+    """Signals and their time derivatives at the samples an estimator keeps.
+
+    Attributes
+    ----------
+    kept : ndarray of int, shape (m,)
+        Indices of the kept samples in the trial, increasing.
+    values : ndarray, shape (m, k)
+        The signals there (measured, or the estimator's smoothed values).
+    rates : ndarray, shape (m, k)
+        Their time derivatives, signal units per second.
+    """
+
+    kept: NDArray[np.int64]
+    values: NDArray[np.float64]
+    rates: NDArray[np.float64]
+
+
+class DerivativeEstimator(Protocol):
+    """What :func:`shipid.identification.build_problem` needs from an estimator."""
+
+    @property
+    def min_samples(self) -> int:
+        """Fewest samples a trial must have."""
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        """Derivatives of ``signals`` (shape (n, k)) sampled every ``dt`` seconds."""
+
+
+def _stencil(
+    signals: NDArray[np.float64], dt: float, offsets: tuple[int, ...], weights: tuple[float, ...]
+) -> DerivativeEstimate:
+    """Finite difference ``sum_j weights[j] x[k + offsets[j]] / dt`` at every sample it fits."""
+    n = len(signals)
+    first, last = -min(offsets), n - 1 - max(offsets)
+    kept = np.arange(first, last + 1)
+    rates = sum(w * signals[kept + o] for o, w in zip(offsets, weights, strict=True)) / dt
+    return DerivativeEstimate(kept, signals[kept], np.asarray(rates))
+
+
+@dataclass(frozen=True)
+class ForwardDifference:
+    """The paper's eq. (12): first order, O(dt) error."""
+
+    min_samples: ClassVar[int] = 2
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        return _stencil(signals, dt, (0, 1), (-1.0, 1.0))
+
+
+@dataclass(frozen=True)
+class CentralDifference:
+    """Second-order central difference, O(dt^2) error."""
+
+    min_samples: ClassVar[int] = 3
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        return _stencil(signals, dt, (-1, 1), (-0.5, 0.5))
+
+
+@dataclass(frozen=True)
+class FivePointDifference:
+    """Fourth-order central difference ``(x[k-2] - 8 x[k-1] + 8 x[k+1] - x[k+2]) / (12 dt)``."""
+
+    min_samples: ClassVar[int] = 5
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        return _stencil(signals, dt, (-2, -1, 1, 2), (1 / 12, -8 / 12, 8 / 12, -1 / 12))
+
+
+@dataclass(frozen=True)
+class SavitzkyGolay:
+    """Savitzky-Golay differentiation over a centred ``window`` (odd, samples) with a
+    polynomial of ``order`` (``1 <= order < window``)."""
+
+    window: int = 7
+    order: int = 3
+    smooth_states: bool = True
+
+    def __post_init__(self) -> None:
+        if not (self.window >= 3 and self.window % 2 == 1):
+            raise InputError(f"savgol window must be an odd number >= 3, got {self.window}")
+        if not 1 <= self.order < self.window:
+            raise InputError(
+                f"savgol order must be at least 1 and below the window {self.window}, "
+                f"got {self.order}"
+            )
+
+    @property
+    def min_samples(self) -> int:
+        return self.window
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        half = self.window // 2
+        kept = np.arange(half, len(signals) - half)
+        rates = savgol_filter(signals, self.window, self.order, deriv=1, delta=dt, axis=0)
+        values = (
+            savgol_filter(signals, self.window, self.order, axis=0)
+            if self.smooth_states
+            else signals
+        )
+        return DerivativeEstimate(kept, values[kept], rates[kept])
+
+
+@dataclass(frozen=True)
+class SmoothingSpline:
+    """Cubic smoothing spline per signal (``scipy.interpolate.make_smoothing_spline``);
+    ``lam`` is its penalty (None: chosen by generalised cross-validation)."""
+
+    lam: float | None = None
+    trim: int = 3
+    smooth_states: bool = True
+
+    def __post_init__(self) -> None:
+        if self.lam is not None and not (np.isfinite(self.lam) and self.lam >= 0):
+            raise InputError(f"spline lam must be a non-negative number, got {self.lam!r}")
+        if self.trim < 0:
+            raise InputError(f"spline trim must be >= 0, got {self.trim}")
+
+    @property
+    def min_samples(self) -> int:
+        return 2 * self.trim + 5
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        t = dt * np.arange(len(signals))
+        splines = [make_smoothing_spline(t, column, lam=self.lam) for column in signals.T]
+        kept = np.arange(self.trim, len(signals) - self.trim)
+        rates = np.column_stack([s.derivative()(t[kept]) for s in splines])
+        values = (
+            np.column_stack([s(t[kept]) for s in splines]) if self.smooth_states else signals[kept]
+        )
+        return DerivativeEstimate(kept, values, rates)
+
+
+DERIVATIVES: dict[str, Callable[..., DerivativeEstimator]] = {
+    "euler": ForwardDifference,
+    "central": CentralDifference,
+    "central4": FivePointDifference,
+    "savgol": SavitzkyGolay,
+    "spline": SmoothingSpline,
+}
+"""Estimator classes by the name the CLI and :func:`derivative_estimator` accept."""
+
+
+def describe(estimator: DerivativeEstimator) -> str:
+    """The estimator's registry name with its settings, e.g. ``"savgol(window=7, order=3)"``."""
+    name = next(
+        (key for key, kind in DERIVATIVES.items() if type(estimator) is kind),
+        type(estimator).__name__,
+    )
+    settings = repr(estimator).partition("(")[2].rstrip(")")
+    return f"{name}({settings})" if settings else name
+
+
+def derivative_estimator(name: str, **options: Any) -> DerivativeEstimator:
+    """The estimator called ``name`` (a key of :data:`DERIVATIVES`), built with ``options``.
+
+    Raises
+    ------
+    InputError
+        For an unknown name (the message lists the valid ones) or an option it does not take.
+    """
+    if name not in DERIVATIVES:
+        raise InputError(f"unknown derivative {name!r}; choose one of {', '.join(DERIVATIVES)}")
+    try:
+        return DERIVATIVES[name](**options)
+    except TypeError as err:
+        raise InputError(f"derivative {name!r}: {err}") from None

@@ -1,0 +1,147 @@
+"""From a regression problem to identified coefficients: one estimator per equation.
+
+:data:`METHODS` names the estimators the CLI offers; :func:`make_estimator` builds one with
+the identification's settings (no intercept: the matrices carry their own constant columns),
+:func:`fit_problem` fits X, Y and N and collects the diagnostics, and :func:`identify` runs the
+whole chain from trials.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+from sklearn.base import RegressorMixin
+
+from shipid.errors import InputError
+from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator
+from shipid.identification.estimators import (
+    CrossValidatedRidge,
+    LeastAbsoluteDeviation,
+    LeastSquares,
+    LinearEpsilonSVR,
+    SklearnSVR,
+    check_non_negative,
+    check_positive,
+)
+from shipid.identification.regression import RegressionProblem, build_problem
+from shipid.identification.results import IdentifiedCoefficients
+from shipid.ship import Ship
+from shipid.terms import EQUATIONS
+from shipid.trial import Trial
+
+LIBSVM_MAX_ITER = 10_000_000
+"""Iteration cap of ``svr-sklearn`` (seconds per equation here; the uncapped paper setting,
+C = 1e8, runs for hours): libsvm then stops with a ConvergenceWarning, never silently."""
+
+METHODS: dict[str, Callable[[float, float], RegressorMixin]] = {
+    "svr": lambda C, eps: LinearEpsilonSVR(C=C, epsilon=eps, fit_intercept=False),
+    "svr-sklearn": lambda C, eps: SklearnSVR(C=C, epsilon=eps, max_iter=LIBSVM_MAX_ITER),
+    "ols": lambda C, eps: LeastSquares(fit_intercept=False),
+    "ridge": lambda C, eps: CrossValidatedRidge(fit_intercept=False),
+    "lad": lambda C, eps: LeastAbsoluteDeviation(fit_intercept=False),
+}
+"""Estimator factories by method name; ``C`` and ``epsilon`` matter to the SVR methods only."""
+
+SVR_METHODS = ("svr", "svr-sklearn")
+
+Hyperparameter = float | Mapping[str, float]
+"""One value for all equations, or one per equation ``"X"``, ``"Y"``, ``"N"``."""
+
+
+def _per_equation(value: Hyperparameter, equation: str) -> float:
+    return float(value[equation]) if isinstance(value, Mapping) else float(value)
+
+
+def check_settings(method: str, C: Hyperparameter, epsilon: Hyperparameter) -> None:
+    """Raise :class:`InputError` for an unknown method, C <= 0 or epsilon < 0."""
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    for equation in EQUATIONS:
+        check_positive(_per_equation(C, equation), "C")
+        check_non_negative(_per_equation(epsilon, equation), "epsilon")
+
+
+def make_estimator(method: str, C: float = 1e8, epsilon: float = 0.0) -> RegressorMixin:
+    """A fresh, unfitted estimator for ``method`` (a key of :data:`METHODS`)."""
+    check_settings(method, C, epsilon)
+    return METHODS[method](C, epsilon)
+
+
+def fit_problem(
+    problem: RegressionProblem,
+    ship: Ship | None = None,
+    method: str = "svr",
+    C: Hyperparameter = 1e8,
+    epsilon: Hyperparameter = 0.0,
+    settings: Mapping[str, Any] | None = None,
+) -> IdentifiedCoefficients:
+    """Fit each equation of ``problem`` with ``method`` and collect the results.
+
+    Parameters
+    ----------
+    problem : RegressionProblem
+    ship : Ship, optional
+        Its coefficients become the reference the errors are measured against.
+    method : str
+        A key of :data:`METHODS`.
+    C, epsilon : float or mapping of equation to float
+        SVR hyperparameters (user's units, see :mod:`shipid.identification.estimators`).
+    settings : mapping, optional
+        Extra entries for the result's ``settings`` (e.g. how the problem was built).
+    """
+    check_settings(method, C, epsilon)
+    values: dict[str, float] = {}
+    diagnostics = problem.diagnostics()
+    for equation in EQUATIONS:
+        estimator = make_estimator(
+            method, _per_equation(C, equation), _per_equation(epsilon, equation)
+        )
+        estimator.fit(problem.features[equation], problem.targets[equation])
+        diagnostics[equation].update(estimator.fit_info_, intercept=estimator.intercept_)
+        values.update(zip(problem.column_names[equation], map(float, estimator.coef_), strict=True))
+    used = {
+        "derivative": problem.derivative,
+        "n_samples": problem.n_samples,
+        "trials": list(problem.trial_names),
+        **(settings or {}),
+    }
+    if method in SVR_METHODS:
+        used.update(C=_settings_value(C), epsilon=_settings_value(epsilon))
+    return IdentifiedCoefficients(
+        values=values,
+        reference=dict(ship.coefficients) if ship else {},
+        method=method,
+        settings=used,
+        diagnostics=diagnostics,
+        ship=ship.name if ship else "",
+    )
+
+
+def _settings_value(value: Hyperparameter) -> float | dict[str, float]:
+    return dict(value) if isinstance(value, Mapping) else float(value)
+
+
+def identify(
+    trials: Trial | Sequence[Trial],
+    ship: Ship,
+    method: str = "svr",
+    derivative: str | DerivativeEstimator = "central4",
+    C: Hyperparameter = 1e8,
+    epsilon: Hyperparameter = 0.0,
+    **derivative_options: Any,
+) -> IdentifiedCoefficients:
+    """Identify the 40 coefficients from trials: build the problem, fit, compare with the ship.
+
+    ``derivative`` is an estimator or a name of
+    :data:`~shipid.identification.derivatives.DERIVATIVES`, built with ``derivative_options``.
+    Every setting is validated before any work is done.
+    """
+    check_settings(method, C, epsilon)
+    estimator = (
+        derivative_estimator(derivative, **derivative_options)
+        if isinstance(derivative, str)
+        else derivative
+    )
+    problem = build_problem(trials, ship, estimator)
+    return fit_problem(problem, ship, method, C, epsilon)

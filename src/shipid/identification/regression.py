@@ -1,0 +1,275 @@
+"""The regression problem of the paper's eqs. (9)-(15), built from trials and a ship.
+
+For each equation the feature matrix has one column per term of :data:`shipid.terms.TERMS`
+(column ``u'^a v'^b r'^c delta^d`` for the exponents ``Term.powers``), named after its
+coefficient, and the targets are the left-hand sides of eqs. (9)-(11)::
+
+    X:  m11 u'dot                      u'dot = (du/dt) L / U^2
+    Y:  m22 v'dot + m23 r'dot          v'dot = (dv/dt) L / U^2
+    N:  m32 v'dot + m33 r'dot          r'dot = (dr/dt) L^2 / U^2
+
+with the mass matrix ``m`` of :attr:`shipid.ship.Ship.mass_matrix` (the "known beforehand"
+masses and added masses) and everything nondimensionalised by the instantaneous speed
+``U = sqrt(u^2 + v^2)``, computed from the same (measured or smoothed) ``u`` and ``v`` as the
+features; the trial's ``U`` column is not used.  ``u'`` is the perturbation
+``(u - U0) / U``.  Accelerations are estimated trial by trial
+(:mod:`shipid.identification.derivatives`), so no difference ever spans two trials; the rows of
+all trials are then stacked, and :attr:`RegressionProblem.trial_index` says which trial each
+row came from.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shipid.errors import InputError
+from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
+from shipid.ship import Ship
+from shipid.terms import EQUATIONS, terms_of
+from shipid.trial import COLUMNS, Trial
+
+SAMPLING_TOLERANCE = 1e-6
+"""Largest relative deviation of a time step from the trial's median step."""
+
+_DIFFERENTIATED = ("u", "v", "r")
+
+
+def feature_matrix(
+    equation: str,
+    up: NDArray[np.float64],
+    vp: NDArray[np.float64],
+    rp: NDArray[np.float64],
+    delta: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The columns of eq. (13), (14) or (15): one monomial per term of ``equation``.
+
+    Parameters
+    ----------
+    equation : {"X", "Y", "N"}
+    up, vp, rp : ndarray, shape (n,)
+        u' = (u - U0)/U, v' = v/U, r' = r L/U.
+    delta : ndarray, shape (n,)
+        Rudder angle, rad.
+
+    Returns
+    -------
+    ndarray, shape (n, len(terms_of(equation)))
+    """
+    variables = (up, vp, rp, delta)
+    return np.column_stack(
+        [
+            math.prod(
+                (x**p for x, p in zip(variables, term.powers, strict=True) if p),
+                start=np.ones_like(up),
+            )
+            for term in terms_of(equation)
+        ]
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class RegressionProblem:
+    """Feature matrices and targets of eqs. (9)-(15), stacked over trials.
+
+    Attributes
+    ----------
+    features : Mapping[str, ndarray]
+        Per equation ``"X"``, ``"Y"``, ``"N"``: shape (n, p) with p = 10, 15, 15.
+    targets : Mapping[str, ndarray]
+        Per equation: shape (n,), the left-hand sides of eqs. (9)-(11) (nondimensional).
+    column_names : Mapping[str, tuple of str]
+        Per equation: the coefficient each column multiplies.
+    trial_index : ndarray of int, shape (n,)
+        Position (in the list given to :func:`build_problem`) of the trial of each row.
+    trial_names : tuple of str
+        Name of each trial.
+    derivative : str
+        Description of the acceleration estimator used.
+    """
+
+    features: Mapping[str, NDArray[np.float64]]
+    targets: Mapping[str, NDArray[np.float64]]
+    column_names: Mapping[str, tuple[str, ...]]
+    trial_index: NDArray[np.int64]
+    trial_names: tuple[str, ...]
+    derivative: str
+
+    @property
+    def n_samples(self) -> int:
+        """Number of stacked rows."""
+        return len(self.trial_index)
+
+    def condition_number(self, equation: str, scaled: bool = True) -> float:
+        """2-norm condition number of one equation's matrix, its columns scaled to unit norm
+        (``scaled``) or as they are."""
+        matrix = self.features[equation]
+        if scaled:
+            matrix = matrix / _column_norms(matrix)
+        return float(np.linalg.cond(matrix))
+
+    def variance_inflation(self, equation: str) -> dict[str, float]:
+        """Each column's variance inflation factor, ``1 / (1 - R_j^2)``.
+
+        ``R_j^2`` is the uncentred coefficient of determination of column ``j`` regressed on the
+        equation's other columns as they are (no intercept is added: the Y and N matrices carry
+        their own constant column).  It is the factor by which collinearity inflates the
+        variance of coefficient ``j``'s least-squares estimate, ``||x_j||^2 [(A'A)^-1]_jj``;
+        ``inf`` for a column in the span of the others.
+        """
+        matrix = self.features[equation] / _column_norms(self.features[equation])
+        _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+        with np.errstate(divide="ignore"):
+            inverse_squares = np.where(singular > 0, 1 / singular**2, np.inf)
+        vif = (vt**2 * inverse_squares[:, None]).sum(axis=0)
+        return dict(zip(self.column_names[equation], map(float, vif), strict=True))
+
+    def diagnostics(self) -> dict[str, dict[str, Any]]:
+        """Per equation: ``condition_number`` (unit-norm columns), ``condition_number_raw``
+        and ``vif`` (column name -> variance inflation factor)."""
+        return {
+            eq: {
+                "condition_number": self.condition_number(eq),
+                "condition_number_raw": self.condition_number(eq, scaled=False),
+                "vif": self.variance_inflation(eq),
+            }
+            for eq in EQUATIONS
+        }
+
+
+def _column_norms(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
+    norms = np.linalg.norm(matrix, axis=0)
+    return np.where(norms > 0, norms, 1.0)
+
+
+def build_problem(
+    trials: Trial | Sequence[Trial], ship: Ship, derivative: str | DerivativeEstimator = "central4"
+) -> RegressionProblem:
+    """Build the regression problem of eqs. (9)-(15) from one or more trials.
+
+    Parameters
+    ----------
+    trials : Trial or sequence of Trial
+        Uniformly sampled records, SI units and radians (``u`` the total surge speed).
+    ship : Ship
+        Supplies L (m), U0 (m/s) and the mass matrix; its coefficients are not used.
+    derivative : str or DerivativeEstimator
+        A name of :data:`~shipid.identification.derivatives.DERIVATIVES` or an estimator.
+
+    Raises
+    ------
+    InputError
+        On NaN or infinite values, time not strictly increasing or not uniformly sampled,
+        a rudder column that looks like degrees, a trial too short for the estimator, fewer
+        rows than coefficients, or a ship without usable masses; the message names the trial
+        and column.
+    """
+    trials = [trials] if isinstance(trials, Trial) else list(trials)
+    if not trials:
+        raise InputError("no trials given")
+    estimator = derivative_estimator(derivative) if isinstance(derivative, str) else derivative
+    mass = _mass_matrix(ship)
+    labels = tuple(trial.name or f"trial {i}" for i, trial in enumerate(trials))
+    for trial, label in zip(trials, labels, strict=True):
+        _check_trial(trial, label, estimator.min_samples)
+    parts = [_trial_rows(trial, ship, mass, estimator) for trial in trials]
+    n_rows = sum(len(part[2]) for part in parts)
+    widest = max(len(terms_of(eq)) for eq in EQUATIONS)
+    if n_rows < widest:
+        raise InputError(
+            f"{n_rows} usable samples for {widest} coefficients per equation: too few to identify"
+        )
+    return RegressionProblem(
+        features={eq: np.vstack([part[0][eq] for part in parts]) for eq in EQUATIONS},
+        targets={eq: np.concatenate([part[1][eq] for part in parts]) for eq in EQUATIONS},
+        column_names={eq: tuple(t.name for t in terms_of(eq)) for eq in EQUATIONS},
+        trial_index=np.concatenate([np.full(len(part[2]), i) for i, part in enumerate(parts)]),
+        trial_names=labels,
+        derivative=describe(estimator),
+    )
+
+
+def _trial_rows(
+    trial: Trial, ship: Ship, mass: NDArray[np.float64], estimator: DerivativeEstimator
+) -> tuple[dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]], NDArray[np.int64]]:
+    """Features and targets (per equation) of one trial, and the kept sample indices."""
+    signals = np.column_stack([getattr(trial, c) for c in _DIFFERENTIATED])
+    estimate = estimator(signals, _time_step(trial))
+    u, v, r = estimate.values.T
+    du, dv, dr = estimate.rates.T
+    speed_squared = u * u + v * v
+    speed = np.sqrt(speed_squared)
+    length = ship.L
+    up, vp, rp = (u - ship.U0) / speed, v / speed, r * length / speed
+    delta = trial.delta[estimate.kept]
+    udot = du * length / speed_squared
+    vdot = dv * length / speed_squared
+    rdot = dr * length**2 / speed_squared
+    targets = {
+        "X": mass[0, 0] * udot,
+        "Y": mass[1, 1] * vdot + mass[1, 2] * rdot,
+        "N": mass[2, 1] * vdot + mass[2, 2] * rdot,
+    }
+    features = {eq: feature_matrix(eq, up, vp, rp, delta) for eq in EQUATIONS}
+    return features, targets, estimate.kept
+
+
+def _time_step(trial: Trial) -> float:
+    return float(np.mean(np.diff(trial.t)))
+
+
+def _check_trial(trial: Trial, label: str, min_samples: int) -> None:
+    data = trial.data
+    for j, column in enumerate(COLUMNS):
+        bad = np.flatnonzero(~np.isfinite(data[:, j]))
+        if bad.size:
+            raise InputError(
+                f"{label}: column {column!r} has {bad.size} NaN or infinite value(s), "
+                f"first at row {bad[0]}"
+            )
+    if len(trial) < min_samples:
+        raise InputError(
+            f"{label}: {len(trial)} samples, but the derivative estimator needs at least "
+            f"{min_samples}"
+        )
+    steps = np.diff(trial.t)
+    if np.any(steps <= 0):
+        row = int(np.flatnonzero(steps <= 0)[0]) + 1
+        raise InputError(f"{label}: column 't' is not strictly increasing at row {row}")
+    median = float(np.median(steps))
+    deviation = np.abs(steps - median) / median
+    if deviation.max() > SAMPLING_TOLERANCE:
+        row = int(np.argmax(deviation)) + 1
+        raise InputError(
+            f"{label}: column 't' is not uniformly sampled (step {steps[row - 1]:.9g} s at row "
+            f"{row}, median {median:.9g} s); resample the trial first"
+        )
+    largest = float(np.max(np.abs(trial.delta)))
+    if largest > math.pi / 2:
+        raise InputError(
+            f"{label}: column 'delta' reaches {largest:.4g}, more than pi/2 rad: it looks like "
+            "degrees, but trials carry radians"
+        )
+
+
+def _mass_matrix(ship: Ship) -> NDArray[np.float64]:
+    """The ship's mass matrix, checked: finite, positive diagonal, invertible sway-yaw block."""
+    try:
+        mass = np.asarray(ship.mass_matrix, dtype=float)
+    except (AttributeError, KeyError, TypeError) as err:
+        raise InputError(
+            f"ship {getattr(ship, 'name', '?')!r} lacks the masses and added masses the "
+            f"regression needs ({err})"
+        ) from None
+    block = mass[1:, 1:]
+    if not np.all(np.isfinite(mass)) or np.any(np.diag(mass) <= 0) or np.linalg.det(block) <= 0:
+        raise InputError(
+            f"ship {ship.name!r}: mass matrix {mass.tolist()} is not usable (needs finite "
+            "values, a positive diagonal and an invertible sway-yaw block)"
+        )
+    return mass

@@ -1,0 +1,197 @@
+"""Identified coefficients: values, errors against a reference, tables and files.
+
+The JSON file written by :meth:`IdentifiedCoefficients.write_json` has the members
+
+* ``coefficients``: name -> nondimensional value, all 40 (what ``shipid simulate
+  --coefficients`` and :func:`shipid.ship.load_coefficients` read),
+* ``reference``: name -> the ship file's value (or null when there is none) and ``ship``,
+* ``method`` and ``settings`` (derivative, C, epsilon, ...),
+* ``diagnostics``: per equation the condition numbers, variance inflation factors, the
+  intercept and the solver's facts (fit time, iterations, objective, ...).
+
+Relative errors are ``100 (identified - reference) / |reference|`` per cent; the paper's
+Tables III-V print values in units of 1e-5, as :meth:`IdentifiedCoefficients.to_markdown` does.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from shipid.errors import InputError
+from shipid.files import atomic_output
+from shipid.ship import read_coefficient_document
+from shipid.terms import COEFFICIENT_NAMES, EQUATIONS, TERMS
+
+TABLE_UNIT = 1e-5
+"""Values in the Markdown tables are in units of 1e-5, as in the paper."""
+
+_TITLES = {
+    "X": "Table III: surge (X) coefficients",
+    "Y": "Table IV: sway (Y) coefficients",
+    "N": "Table V: yaw (N) coefficients",
+}
+
+
+@dataclass(frozen=True)
+class IdentifiedCoefficients:
+    """The 40 identified coefficients with their provenance.
+
+    Attributes
+    ----------
+    values : Mapping[str, float]
+        Identified nondimensional value of every name in :data:`~shipid.terms.COEFFICIENT_NAMES`.
+    reference : Mapping[str, float]
+        Known values to compare with (e.g. the ship file's); may be empty.
+    method : str
+    settings : Mapping[str, Any]
+    diagnostics : Mapping[str, Any]
+    ship : str
+        Name of the ship the reference comes from.
+    """
+
+    values: Mapping[str, float]
+    reference: Mapping[str, float] = field(default_factory=dict)
+    method: str = ""
+    settings: Mapping[str, Any] = field(default_factory=dict)
+    diagnostics: Mapping[str, Any] = field(default_factory=dict)
+    ship: str = ""
+
+    def __post_init__(self) -> None:
+        missing = [name for name in COEFFICIENT_NAMES if name not in self.values]
+        if missing:
+            raise InputError(f"identified coefficients lack {', '.join(missing)}")
+
+    def vector(self) -> np.ndarray:
+        """The identified values in :data:`~shipid.terms.TERMS` order, shape (40,)."""
+        return np.array([self.values[name] for name in COEFFICIENT_NAMES])
+
+    def to_frame(self) -> pd.DataFrame:
+        """One row per coefficient (paper order): ``equation, identified, reference,
+        abs_error, rel_error_pct`` indexed by name; NaN where there is no reference."""
+        rows = []
+        for term in TERMS:
+            value = self.values[term.name]
+            reference = self.reference.get(term.name, math.nan)
+            error = value - reference
+            relative = 100 * error / abs(reference) if reference else math.nan
+            rows.append((term.name, term.equation, value, reference, error, relative))
+        frame = pd.DataFrame(
+            rows,
+            columns=["name", "equation", "identified", "reference", "abs_error", "rel_error_pct"],
+        )
+        return frame.set_index("name")
+
+    def summary(self) -> dict[str, Any]:
+        """``median_error_pct`` and ``worst_error_pct`` (absolute relative errors), the
+        ``worst`` coefficient's name and ``n_above_10pct``; NaN/None without a reference."""
+        errors = self.to_frame()["rel_error_pct"].abs().dropna()
+        if errors.empty:
+            return {
+                "median_error_pct": math.nan,
+                "worst_error_pct": math.nan,
+                "worst": None,
+                "n_above_10pct": 0,
+            }
+        return {
+            "median_error_pct": float(errors.median()),
+            "worst_error_pct": float(errors.max()),
+            "worst": str(errors.idxmax()),
+            "n_above_10pct": int((errors > 10).sum()),
+        }
+
+    def to_markdown(self) -> str:
+        """The paper's Tables III-V: reference and identified values (units of 1e-5), error."""
+        frame = self.to_frame()
+        blocks = []
+        for equation in EQUATIONS:
+            lines = [
+                f"**{_TITLES[equation]} (values in units of 1e-5)**",
+                "",
+                "| coefficient | reference | identified | error (%) |",
+                "|---|---:|---:|---:|",
+            ]
+            for name, row in frame[frame["equation"] == equation].iterrows():
+                lines.append(
+                    f"| {name} | {_fmt(row['reference'] / TABLE_UNIT, '.6g')} | "
+                    f"{_fmt(row['identified'] / TABLE_UNIT, '.6g')} | "
+                    f"{_fmt(row['rel_error_pct'], '.3g')} |"
+                )
+            blocks.append("\n".join(lines))
+        return "\n\n".join(blocks) + "\n"
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write :meth:`to_frame` (nondimensional values, full precision) as CSV."""
+        with atomic_output(path) as tmp:
+            self.to_frame().to_csv(tmp, float_format="%.17g")
+
+    def write_table(self, path: str | Path) -> None:
+        """Write ``.md`` (:meth:`to_markdown`) or ``.csv`` (:meth:`to_csv`) by extension."""
+        suffix = Path(path).suffix.lower()
+        if suffix == ".csv":
+            self.to_csv(path)
+        elif suffix == ".md":
+            with atomic_output(path) as tmp:
+                Path(tmp).write_text(self.to_markdown(), encoding="utf-8")
+        else:
+            raise InputError(f"{path}: unknown table type {suffix!r}; use .md or .csv")
+
+    def to_json(self) -> str:
+        """The JSON document described in the module docstring (non-finite numbers as null)."""
+        document = {
+            "coefficients": {name: self.values[name] for name in COEFFICIENT_NAMES},
+            "reference": {name: self.reference.get(name) for name in COEFFICIENT_NAMES},
+            "ship": self.ship,
+            "method": self.method,
+            "settings": dict(self.settings),
+            "diagnostics": dict(self.diagnostics),
+            "summary": self.summary(),
+        }
+        return json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n"
+
+    def write_json(self, path: str | Path) -> None:
+        """Write :meth:`to_json` to ``path``."""
+        with atomic_output(path) as tmp:
+            Path(tmp).write_text(self.to_json(), encoding="utf-8")
+
+    @classmethod
+    def read_json(cls, path: str | Path) -> IdentifiedCoefficients:
+        """Load a file written by :meth:`write_json`."""
+        document, values = read_coefficient_document(path)
+        reference = {
+            k: float(v) for k, v in (document.get("reference") or {}).items() if v is not None
+        }
+        return cls(
+            values=values,
+            reference=reference,
+            method=document.get("method", ""),
+            settings=document.get("settings", {}),
+            diagnostics=document.get("diagnostics", {}),
+            ship=document.get("ship", ""),
+        )
+
+
+def _fmt(value: float, spec: str) -> str:
+    return "—" if not math.isfinite(value) else format(value, spec)
+
+
+def _jsonable(value: Any) -> Any:
+    """Plain Python types for JSON: numpy scalars to float/int, non-finite floats to None."""
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    return value

@@ -1,0 +1,158 @@
+"""``shipid identify``: files in, coefficients out; bad input ends with exit 2 and no file."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from identification_fixtures import training_trials
+from shipid.cli import app
+from shipid.ship import load_coefficients
+from shipid.terms import COEFFICIENT_NAMES
+from shipid.trial import COLUMNS, Trial
+
+runner = CliRunner()
+
+
+def run(*args):
+    return runner.invoke(app, ["identify", *map(str, args)])
+
+
+def said(result):
+    """The output with rich's line wrapping undone."""
+    return " ".join(result.output.split())
+
+
+@pytest.fixture(scope="module")
+def trial_files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("trials")
+    paths = []
+    for trial in training_trials():
+        path = folder / f"{trial.name}.csv"
+        trial.write(path)
+        paths.append(path)
+    return paths
+
+
+def test_identify_writes_coefficients_and_table(trial_files, tmp_path):
+    out, table = tmp_path / "coefficients.json", tmp_path / "table.md"
+    result = run(
+        *trial_files,
+        "--ship",
+        "mariner",
+        "--method",
+        "svr",
+        "--derivative",
+        "central4",
+        "--C",
+        "1e8",
+        "--epsilon",
+        "0",
+        "--out",
+        out,
+        "--table",
+        table,
+    )
+    assert result.exit_code == 0, result.output
+    values = load_coefficients(out)
+    assert list(values) == list(COEFFICIENT_NAMES)
+    document = json.loads(out.read_text())
+    assert document["settings"]["C"] == 1e8 and document["settings"]["epsilon"] == 0.0
+    assert document["summary"]["worst_error_pct"] < 0.5
+    assert "Table IV" in table.read_text()
+    assert "median error" in result.output and "Yvdd" in result.output
+
+
+def test_identify_with_savgol_options_and_csv_table(trial_files, tmp_path):
+    out, table = tmp_path / "c.json", tmp_path / "t.csv"
+    result = run(
+        *trial_files,
+        "--method",
+        "ols",
+        "--derivative",
+        "savgol",
+        "--savgol-window",
+        9,
+        "--savgol-order",
+        4,
+        "--out",
+        out,
+        "--table",
+        table,
+    )
+    assert result.exit_code == 0, result.output
+    settings = json.loads(out.read_text())["settings"]
+    assert settings["derivative"] == "savgol(window=9, order=4, smooth_states=True)"
+    assert "C" not in settings
+    assert table.read_text().startswith("name,equation,identified")
+
+
+@pytest.mark.slow
+def test_identify_with_search(trial_files, tmp_path):
+    out = tmp_path / "c.json"
+    result = run(*trial_files, "--search", "--out", out)
+    assert result.exit_code == 0, result.output
+    settings = json.loads(out.read_text())["settings"]
+    assert settings["search"] == "leave-one-manoeuvre-out"
+    assert set(settings["C"]) == {"X", "Y", "N"}
+
+
+def _bad_trial(folder, column, transform):
+    trial = training_trials()[1]
+    data = trial.data.copy()
+    data[:, COLUMNS.index(column)] = transform(data[:, COLUMNS.index(column)])
+    path = folder / "bad.csv"
+    Trial(data, name="bad").write(path)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--method", "svm"], "svm"),
+        (["--derivative", "fivepoint"], "fivepoint"),
+        (["--C", "0"], "C must be a positive"),
+        (["--C", "-1e8"], "C must be a positive"),
+        (["--epsilon", "-1e-9"], "epsilon must be a non-negative"),
+        (["--derivative", "savgol", "--savgol-window", "4"], "savgol window"),
+        (["--method", "ols", "--search"], "--search tunes C and epsilon"),
+        (["--ship", "titanic"], "titanic"),
+    ],
+)
+def test_bad_options_exit_2_writing_nothing(trial_files, tmp_path, extra, message):
+    out = tmp_path / "c.json"
+    result = run(*trial_files, "--out", out, "--table", tmp_path / "t.md", *extra)
+    assert result.exit_code == 2
+    assert message in said(result)
+    assert not out.exists() and not (tmp_path / "t.md").exists()
+
+
+@pytest.mark.parametrize(
+    ("column", "transform", "message"),
+    [
+        ("delta", np.degrees, "looks like degrees"),
+        ("u", lambda x: np.where(np.arange(len(x)) == 10, np.nan, x), "NaN"),
+        ("t", lambda x: x**1.01, "not uniformly sampled"),
+    ],
+)
+def test_bad_trials_exit_2_writing_nothing(trial_files, tmp_path, column, transform, message):
+    out = tmp_path / "c.json"
+    bad = _bad_trial(tmp_path, column, transform)
+    result = run(trial_files[0], bad, "--out", out)
+    assert result.exit_code == 2
+    assert message in said(result)
+    assert not out.exists()
+
+
+def test_bad_paths_exit_2_writing_nothing(trial_files, tmp_path):
+    out = tmp_path / "c.json"
+    for args, message in [
+        ((tmp_path / "missing.csv", "--out", out), "does not exist"),
+        ((*trial_files, "--out", tmp_path / "c.txt"), "use a .json"),
+        ((*trial_files, "--out", out, "--table", tmp_path / "nowhere" / "t.md"), "does not exist"),
+    ]:
+        result = run(*args)
+        assert result.exit_code == 2, result.output
+        assert message in said(result)
+        assert not out.exists()

@@ -1,0 +1,102 @@
+"""Identified coefficients: errors, tables, JSON round trip."""
+
+import json
+import math
+
+import pandas as pd
+import pytest
+
+from identification_fixtures import mariner, training_problem
+from shipid.errors import InputError
+from shipid.identification import IdentifiedCoefficients, fit_problem
+from shipid.ship import load_coefficients
+from shipid.terms import COEFFICIENT_NAMES, terms_of
+
+
+@pytest.fixture(scope="module")
+def result():
+    return fit_problem(training_problem(), mariner(), "ols")
+
+
+def test_errors_against_the_reference():
+    values = dict(mariner().coefficients)
+    values["Xu"] *= 1.2
+    values["Yv"] *= 0.5
+    values["Nd"] *= 1.05
+    result = IdentifiedCoefficients(values, reference=dict(mariner().coefficients))
+    frame = result.to_frame()
+    assert frame.loc["Xu", "rel_error_pct"] == pytest.approx(-20.0)  # Xu < 0: 20 % more negative
+    assert frame.loc["Yv", "rel_error_pct"] == pytest.approx(50.0)
+    assert frame.loc["Xu", "abs_error"] == pytest.approx(0.2 * mariner().coefficients["Xu"])
+    summary = result.summary()
+    assert summary["worst"] == "Yv" and summary["worst_error_pct"] == pytest.approx(50.0)
+    assert summary["n_above_10pct"] == 2  # Xu and Yv, not Nd at 5 %
+    assert summary["median_error_pct"] == pytest.approx(0.0, abs=1e-10)
+
+
+def test_json_round_trip_and_simulate_reads_it(result, tmp_path):
+    path = tmp_path / "coefficients.json"
+    result.write_json(path)
+    document = json.loads(path.read_text())
+    assert list(document["coefficients"]) == list(COEFFICIENT_NAMES)
+    assert document["method"] == "ols"
+    assert document["settings"]["derivative"] == "central4"
+    assert document["settings"]["n_samples"] == 2384
+    assert set(document["diagnostics"]["Y"]) >= {
+        "condition_number",
+        "condition_number_raw",
+        "vif",
+        "intercept",
+        "fit_time_s",
+    }
+    assert load_coefficients(path) == pytest.approx(result.values, rel=0, abs=0)
+    back = IdentifiedCoefficients.read_json(path)
+    assert back.values == result.values
+    assert back.reference == result.reference
+    assert back.summary() == pytest.approx(result.summary())
+
+
+def test_markdown_tables_in_units_of_1e5(result):
+    text = result.to_markdown()
+    assert text.count("| coefficient | reference | identified | error (%) |") == 3
+    for title in ("Table III", "Table IV", "Table V"):
+        assert title in text
+    rows = [
+        line
+        for line in text.splitlines()
+        if line.startswith("| Y") or line.startswith("| N") or line.startswith("| X")
+    ]
+    assert len(rows) == len(COEFFICIENT_NAMES)
+    assert "| Yvvr | 15356 |" in text
+    assert len([r for r in rows if r.startswith("| X")]) == len(terms_of("X"))
+
+
+def test_csv_table(result, tmp_path):
+    path = tmp_path / "table.csv"
+    result.write_table(path)
+    frame = pd.read_csv(path, index_col="name")
+    assert list(frame.index) == list(COEFFICIENT_NAMES)
+    assert frame.loc["Nd", "reference"] == mariner().coefficients["Nd"]
+    with pytest.raises(InputError, match=r"use \.md or \.csv"):
+        result.write_table(tmp_path / "table.txt")
+    assert not (tmp_path / "table.txt").exists()
+
+
+def test_no_reference_and_missing_values():
+    values = dict(mariner().coefficients)
+    bare = IdentifiedCoefficients(values)
+    assert math.isnan(bare.summary()["median_error_pct"])
+    assert "—" in bare.to_markdown()
+    json.loads(bare.to_json())  # strict JSON: NaN became null
+    del values["N0uu"]
+    with pytest.raises(InputError, match="N0uu"):
+        IdentifiedCoefficients(values)
+
+
+def test_read_json_errors(tmp_path):
+    with pytest.raises(InputError, match="does not exist"):
+        IdentifiedCoefficients.read_json(tmp_path / "none.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"values": {}}')
+    with pytest.raises(InputError, match="coefficients"):
+        IdentifiedCoefficients.read_json(bad)
