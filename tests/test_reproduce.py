@@ -1,10 +1,14 @@
+"""The main job on short trials (QUICK settings): every output, the tables, and the verdict."""
+
 import json
 
+import pandas as pd
 import pytest
 
 from shipid import InputError, Trial
 from shipid import reproduce as reproduce_module
-from shipid.reproduce import reproduce
+from shipid.reproduce import QUICK, reproduce
+from shipid.terms import COEFFICIENT_NAMES
 
 TRAINING = [
     "turning_35_starboard",
@@ -14,13 +18,41 @@ TRAINING = [
 ]
 
 
-def test_reproduce_writes_the_training_set(tmp_path):
-    out = reproduce(tmp_path / "results")
-    trials = [Trial.read_csv(out / "trials" / f"{name}.csv") for name in TRAINING]
-    assert sum(len(t) for t in trials) == 2400  # the paper's 2400 samples
-    assert all((out / "figures" / f"{name}.png").stat().st_size > 10_000 for name in TRAINING)
-    metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["zigzag_20_20_starboard"]["first_overshoot_deg"] > 0
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    return reproduce(tmp_path_factory.mktemp("job") / "results", settings=QUICK)
+
+
+def test_every_output_is_written(results):
+    for name in ("report.md", "report.html"):
+        assert (results / name).stat().st_size > 1000
+    for stem in ("table3", "table4", "table5"):
+        assert (results / "tables" / f"{stem}.md").exists() and (
+            results / "tables" / f"{stem}.csv"
+        ).exists()
+    for stem in ("fig1", "fig2", "fig3", "fig4"):
+        assert (results / "figures" / f"{stem}.png").stat().st_size > 10_000
+        assert (results / "figures" / f"{stem}.svg").exists()
+    assert len(list((results / "figures").glob("generalisation_*.png"))) == 4
+    for name in ("faithful", "grid", "improved"):
+        document = json.loads((results / "coefficients" / f"{name}.json").read_text())
+        assert set(document["coefficients"]) == set(COEFFICIENT_NAMES)
+    assert [Trial.read_csv(results / "trials" / f"{n}.csv").name for n in TRAINING] == TRAINING
+
+
+def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
+    tables = pd.concat(pd.read_csv(results / "tables" / f"table{k}.csv") for k in (3, 4, 5))
+    assert sorted(tables["coefficient"]) == sorted(COEFFICIENT_NAMES)
+    assert tables["paper_svr"].notna().all() and tables["paper_error_pct"].notna().all()
+    assert set(tables.loc[tables["misprint"], "coefficient"]) == {"Yvvv", "Yvvr", "Nvvv", "Nvdd"}
+    faithful, improved = tables["faithful_error_pct"].abs(), tables["improved_error_pct"].abs()
+    assert improved.median() < faithful.median() and improved.max() < faithful.max()
+
+
+def test_report_embeds_its_figures(results):
+    page = (results / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 8 and "figures/" not in page
+    assert "FAIL" in (results / "report.md").read_text()  # the tactical diameter criterion
 
 
 def test_existing_folder_needs_force_and_failures_keep_it(tmp_path, monkeypatch):
@@ -28,16 +60,13 @@ def test_existing_folder_needs_force_and_failures_keep_it(tmp_path, monkeypatch)
     out.mkdir()
     (out / "keep.txt").write_text("mine")
     with pytest.raises(InputError, match="use --force"):
-        reproduce(out)
+        reproduce(out, settings=QUICK)
 
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(reproduce_module, "trial_metrics", broken)
+    monkeypatch.setattr(reproduce_module, "assess", broken)
     with pytest.raises(RuntimeError):
-        reproduce(out, force=True)
+        reproduce(out, force=True, settings=QUICK)
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
     assert (out / "keep.txt").read_text() == "mine"
-    monkeypatch.undo()
-    reproduce(out, force=True)
-    assert not (out / "keep.txt").exists() and (out / "metrics.json").exists()

@@ -15,7 +15,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag
-from shipid.metrics import Criterion, criteria, turning_metrics, zigzag_metrics
+from shipid.metrics import (
+    Criterion,
+    TurningMetrics,
+    ZigZagMetrics,
+    criteria,
+    turning_metrics,
+    zigzag_metrics,
+)
 from shipid.ship import Ship
 from shipid.simulate import simulate
 
@@ -56,7 +63,7 @@ def assess(ship: Ship, coefficients: NDArray[np.float64] | None = None) -> list[
     turn_trials = simulate(ship, turns, duration=TURNING_DURATION, coefficients=coefficients)
     zigzag_trials = simulate(ship, zigzags, duration=ZIGZAG_DURATION, coefficients=coefficients)
     assert isinstance(turn_trials, list) and isinstance(zigzag_trials, list)
-    measured = [
+    measured: list[tuple[str, TurningMetrics | ZigZagMetrics]] = [
         (t.label, turning_metrics(trial)) for t, trial in zip(turns, turn_trials, strict=True)
     ]
     measured += [

@@ -1,59 +1,206 @@
-"""The main job: the seed paper's training data, simulated and written with figures and metrics.
+"""The main job: the seed paper's section IV regenerated, with our own results beside it.
 
 Output layout under the chosen folder::
 
-    trials/<manoeuvre>.csv      the four training trials (35 deg turn, 10/10, 15/15, 20/20)
-    figures/<manoeuvre>.png     track and heading/rudder plots of each
-    metrics.json                IMO metrics and criteria of each trial
+    report.md, report.html          the report (the HTML embeds its figures)
+    tables/table{3,4,5}.{md,csv}    the paper's Tables III-V with our identifications
+    figures/fig{1,2,3}.{png,svg}    10/10, 15/15, 20/20 zig-zags: PMM vs identified (as the paper)
+    figures/fig4.{png,svg}          the training turning circle
+    figures/generalisation_*.png    manoeuvres the identification never saw
+    coefficients/{faithful,grid,improved}.json
+    trials/*.csv                    the training trials
+
+The folder is written in full or not at all (see :func:`shipid.files.staged_directory`).
 """
 
 from __future__ import annotations
 
-import json
+import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from shipid.files import staged_directory
-from shipid.manoeuvres import paper_training_set
-from shipid.metrics import trial_metrics
+from shipid.identification import (
+    IdentifiedCoefficients,
+    build_problem,
+    derivative_estimator,
+    fit_problem,
+    identify,
+    search_hyperparameters,
+)
+from shipid.imo import assess
+from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.plotting import save_figure, trial_figure
-from shipid.ship import load_ship
+from shipid.report.document import Document
+from shipid.report.paper import TABLES, comparison_table, summary
+from shipid.report.writing import write_report
+from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.trial import Trial
+from shipid.validation import Validation, validate
 
-TRAINING_DURATION = 300.0  # s, per manoeuvre, as in the paper
-TRAINING_RATE = 2.0  # Hz
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the job runs; :data:`PAPER` is the paper's setting, :data:`QUICK` a short test run.
+
+    Attributes
+    ----------
+    training_duration, rate : float
+        Length of each training trial (s) and sampling rate (Hz).
+    turn_duration, zigzag_duration : float
+        Length of the generalisation simulations, s.
+    grid_C, grid_epsilon : tuple of float
+        The hyperparameter grid of the *grid* pipeline.
+    """
+
+    training_duration: float = 300.0
+    rate: float = 2.0
+    turn_duration: float = 800.0
+    zigzag_duration: float = 500.0
+    grid_C: tuple[float, ...] = (1e3, 1e4, 1e5, 1e6, 1e7, 1e8)
+    grid_epsilon: tuple[float, ...] = (0.0, 1e-10, 1e-8, 1e-6)
+
+
+PAPER = Settings()
+QUICK = Settings(
+    training_duration=120.0,
+    turn_duration=400.0,
+    zigzag_duration=300.0,
+    grid_C=(1e4, 1e8),
+    grid_epsilon=(0.0, 1e-8),
+)
+
+PIPELINES: dict[str, str] = {
+    "faithful": "the paper's pipeline: forward-difference accelerations (eq. 12), exact linear "
+    "eps-SVR with eps = 0 and C = 1e8",
+    "grid": "forward differences, eps and C chosen by the paper's grid search, scored by "
+    "leave-one-manoeuvre-out validation",
+    "improved": "5-point central-difference accelerations, exact linear eps-SVR with eps = 0 "
+    "and C = 1e8",
+}
+
+
+def generalisation_manoeuvres() -> list[Manoeuvre]:
+    """Manoeuvres outside the training set: the other turning side, a 25 deg turn, 20/10, 30/30."""
+    rad = math.radians
+    return [
+        Turning(rad(35), side="port"),
+        Turning(rad(25), side="starboard"),
+        ZigZag(rad(20), rad(10)),
+        ZigZag(rad(30), rad(30)),
+    ]
+
+
+def identify_all(
+    training: list[Trial], ship: Ship, settings: Settings, progress: Progress
+) -> dict[str, IdentifiedCoefficients]:
+    """The faithful, grid and improved identifications on the same training trials."""
+    progress("identifying: faithful (forward differences, C = 1e8, eps = 0)")
+    euler = build_problem(training, ship, derivative_estimator("euler"))
+    faithful = fit_problem(euler, ship, method="svr", C=1e8, epsilon=0.0)
+    progress("identifying: grid search over eps and C (leave one manoeuvre out)")
+    search = search_hyperparameters(
+        euler, C_grid=settings.grid_C, epsilon_grid=settings.grid_epsilon
+    )
+    grid = fit_problem(euler, ship, method="svr", C=search.C, epsilon=search.epsilon)
+    progress("identifying: improved (5-point central differences)")
+    improved = identify(training, ship, method="svr", derivative="central4", C=1e8, epsilon=0.0)
+    return {"faithful": faithful, "grid": grid, "improved": improved}
+
+
+def _training_figures(
+    folder: Path, ship: Ship, training: list[Manoeuvre], compared: dict[str, list[Validation]]
+) -> list[tuple[str, str]]:
+    """fig1-3 (the zig-zags, as the paper) and fig4 (the turn): PMM against each pipeline."""
+    order = [m.label for m in training]
+    names = {
+        "zigzag_10_10_starboard": "fig1",
+        "zigzag_15_15_starboard": "fig2",
+        "zigzag_20_20_starboard": "fig3",
+        "turning_35_starboard": "fig4",
+    }
+    figures = []
+    for label in order:
+        runs = {
+            name: next(v for v in results if v.name == label) for name, results in compared.items()
+        }
+        trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
+        labels = ["PMM (true)", *runs]
+        stem = names[label]
+        _save_both(
+            trial_figure(trials, labels, title=f"{ship.name}: {label}", ship_length=ship.L),
+            folder / stem,
+        )
+        figures.append((f"figures/{stem}.png", label))
+    return figures
+
+
+def _save_both(figure: Figure, stem: Path) -> None:
+    """Save a figure as PNG and SVG (``stem`` without extension)."""
+    save_figure(figure, stem.with_suffix(".svg"), close=False)
+    save_figure(figure, stem.with_suffix(".png"))
 
 
 def reproduce(
-    out: str | Path, force: bool = False, progress: Callable[[str], None] = lambda message: None
+    out: str | Path,
+    force: bool = False,
+    progress: Progress = lambda message: None,
+    settings: Settings = PAPER,
 ) -> Path:
-    """Simulate the paper's training set and write trials, figures and metrics into ``out``.
-
-    The folder is written in full or not at all; an existing one is replaced only if ``force``.
-    """
+    """Regenerate the paper's section IV and our results into ``out`` (see the module doc)."""
     out = Path(out)
     with staged_directory(out, force) as stage:
+        for sub in ("tables", "figures", "coefficients", "trials"):
+            (stage / sub).mkdir()
         ship = load_ship("mariner")
-        progress("simulating the four training manoeuvres")
-        trials = simulate(
-            ship, paper_training_set(), duration=TRAINING_DURATION, rate=TRAINING_RATE
+        progress("simulating the training manoeuvres")
+        manoeuvres = paper_training_set()
+        training = simulate(
+            ship, manoeuvres, duration=settings.training_duration, rate=settings.rate
         )
-        assert isinstance(trials, list)
-        (stage / "trials").mkdir()
-        (stage / "figures").mkdir()
-        summary = {}
-        for trial in trials:
-            progress(f"writing {trial.name}")
-            _write_trial(stage, trial, ship.L, title=f"{ship.name}: {trial.name}")
-            summary[trial.name] = trial_metrics(trial, ship.L)
-        (stage / "metrics.json").write_text(json.dumps(summary, indent=2))
+        assert isinstance(training, list)
+        for trial in training:
+            trial.to_csv(stage / "trials" / f"{trial.name}.csv")
+        results = identify_all(training, ship, settings, progress)
+        for name, result in results.items():
+            result.write_json(stage / "coefficients" / f"{name}.json")
+        vectors = {name: r.vector() for name, r in results.items()}
+        shown = {name: vectors[name] for name in ("faithful", "improved")}
+        progress("validating on the training and the unseen manoeuvres")
+        on_training = {
+            n: validate(
+                ship, v, manoeuvres, duration=settings.training_duration, rate=settings.rate
+            )
+            for n, v in shown.items()
+        }
+        unseen = generalisation_manoeuvres()
+        on_unseen = {
+            n: [
+                *validate(ship, v, unseen[:2], duration=settings.turn_duration),
+                *validate(ship, v, unseen[2:], duration=settings.zigzag_duration),
+            ]
+            for n, v in shown.items()
+        }
+        progress("writing tables and figures")
+        tables = {t: comparison_table(t, ship, shown) for t in TABLES}
+        summaries = {t: summary(tables[t], list(shown)) for t in TABLES}
+        document = Document("shipid: the seed paper's section IV reproduced, and beyond")
+        write_report(
+            document,
+            stage,
+            ship=ship,
+            settings=settings,
+            results=results,
+            tables=tables,
+            summaries=summaries,
+            training_figures=_training_figures(stage / "figures", ship, manoeuvres, on_training),
+            unseen=on_unseen,
+            assessments={"PMM (true)": assess(ship), "improved": assess(ship, vectors["improved"])},
+        )
     return out
-
-
-def _write_trial(folder: Path, trial: Trial, length: float, title: str) -> None:
-    trial.to_csv(folder / "trials" / f"{trial.name}.csv")
-    save_figure(
-        trial_figure([trial], title=title, ship_length=length),
-        folder / "figures" / f"{trial.name}.png",
-    )
