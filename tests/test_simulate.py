@@ -185,3 +185,22 @@ def test_bad_manoeuvres(mariner):
         Turning(rad(10), side="left")
     with pytest.raises(InputError, match="strictly increasing"):
         RudderSequence([0, 0], [0.1, 0.2])
+
+
+def test_restart_from_a_recorded_state_continues_the_trial(mariner):
+    from shipid.simulate import initial_state
+
+    turn = Turning(rad(20), "port")
+    whole = simulate(mariner, turn, duration=200, rate=2)
+    k = 200  # t = 100 s
+    rest = simulate(
+        mariner,
+        RudderSequence([0.0], [whole.delta_c[k]]),
+        duration=100,
+        rate=2,
+        initial=initial_state(whole, mariner, k),
+    )
+    for column in ("x", "y", "psi", "u", "v", "r", "delta"):
+        np.testing.assert_allclose(getattr(rest, column), getattr(whole, column)[k:], atol=1e-9)
+    with pytest.raises(InputError, match="initial must hold finite states"):
+        simulate(mariner, turn, initial=np.zeros(5))

@@ -144,6 +144,7 @@ def simulate(
     rate: float = 2.0,
     coefficients: ArrayLike | None = None,
     max_step: float = 0.05,
+    initial: ArrayLike | None = None,
 ) -> Trial | list[Trial]:
     """Simulate one manoeuvre, or a batch, with the ship's (or given) coefficients.
 
@@ -162,6 +163,10 @@ def simulate(
         used with every one of the other, otherwise their counts must match.
     max_step : float
         Largest RK4 step, s.
+    initial : array_like, shape (7,) or (n, 7), optional
+        Initial state(s) ``[du, v, r, x, y, psi, delta]`` (:data:`shipid.dynamics.STATE_NAMES`,
+        SI units; see :func:`initial_state`), broadcast over the batch like the coefficients.
+        Default: the straight approach at U0 from the origin, heading 0.
 
     Returns
     -------
@@ -173,14 +178,42 @@ def simulate(
     )
     manoeuvres = list(manoeuvre) if isinstance(manoeuvre, Sequence) else [manoeuvre]
     sets = _coefficient_sets(ship, coefficients)
-    trials = _simulate_batch(ship, manoeuvres, sets, duration, rate, max_step)
+    starts = (
+        np.zeros((1, N_STATES)) if initial is None else np.atleast_2d(np.asarray(initial, float))
+    )
+    if starts.ndim != 2 or starts.shape[1] != N_STATES or not np.all(np.isfinite(starts)):
+        raise InputError(
+            f"initial must hold finite states of shape (n, {N_STATES}), got {starts.shape}"
+        )
+    single = single and len(starts) == 1
+    trials = _simulate_batch(ship, manoeuvres, sets, starts, duration, rate, max_step)
     return trials[0] if single else trials
+
+
+def initial_state(trial: Trial, ship: Ship, index: int = 0) -> NDArray[np.float64]:
+    """The state ``[du, v, r, x, y, psi, delta]`` of a trial at sample ``index``, shape (7,).
+
+    ``du = u - ship.U0``; pass the result to :func:`simulate` (``initial=``) with that ship.
+    """
+    value = dict(zip(COLUMNS, trial.data[index], strict=True))
+    return np.array(
+        [
+            value["u"] - ship.U0,
+            value["v"],
+            value["r"],
+            value["x"],
+            value["y"],
+            value["psi"],
+            value["delta"],
+        ]
+    )
 
 
 def _simulate_batch(
     ship: Ship,
     manoeuvres: list[Manoeuvre],
     sets: NDArray[np.float64],
+    starts: NDArray[np.float64],
     duration: float,
     rate: float,
     max_step: float,
@@ -192,10 +225,11 @@ def _simulate_batch(
         raise InputError("no manoeuvre to simulate")
     for m in manoeuvres:
         validate_against_limit(m, ship.rudder.max_angle)
-    size = max(len(manoeuvres), len(sets))
-    if len(manoeuvres) not in (1, size) or len(sets) not in (1, size):
+    size = max(len(manoeuvres), len(sets), len(starts))
+    if any(count not in (1, size) for count in (len(manoeuvres), len(sets), len(starts))):
         raise InputError(
-            f"{len(manoeuvres)} manoeuvres and {len(sets)} coefficient sets cannot be paired"
+            f"{len(manoeuvres)} manoeuvres, {len(sets)} coefficient sets and {len(starts)} "
+            "initial states cannot be paired"
         )
     manoeuvres = manoeuvres * (size // len(manoeuvres))
     sets = np.ascontiguousarray(np.broadcast_to(sets, (size, sets.shape[1])))
@@ -208,7 +242,7 @@ def _simulate_batch(
     enc = _encode(manoeuvres, starboard)
     out = np.empty((size, n_samples, _N_OUTPUT))
     integrate_batch(
-        np.zeros((size, N_STATES)),
+        np.ascontiguousarray(np.broadcast_to(starts, (size, N_STATES))),
         sets,
         ship_parameters(ship),
         enc.kind,
