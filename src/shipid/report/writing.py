@@ -171,15 +171,37 @@ def _assessment_table(assessments: Mapping[str, list[Assessment]]) -> pd.DataFra
     return pd.DataFrame(rows)
 
 
+def _setting(value: Any) -> str:
+    """A hyperparameter for display: one number, or one per equation."""
+    if isinstance(value, Mapping):
+        return ", ".join(f"{eq}: {v:g}" for eq, v in value.items())
+    return f"{value:g}"
+
+
+def _failures(assessments: Mapping[str, list[Assessment]]) -> str:
+    """One sentence per model naming the criteria it fails."""
+    sentences = []
+    for model, items in assessments.items():
+        failed = [
+            f"{a.criterion.name} ({a.manoeuvre})" for a in items if a.criterion.passed is False
+        ]
+        sentences.append(
+            f"With {model} the ship fails: {', '.join(failed)}."
+            if failed
+            else f"With {model} the ship passes every criterion judged."
+        )
+    return " ".join(sentences)
+
+
 def _pipeline_table(results: Mapping[str, IdentifiedCoefficients]) -> pd.DataFrame:
     return pd.DataFrame(
         [
             {
                 "pipeline": name,
                 "method": r.method,
-                "derivative": r.settings.get("derivative", ""),
-                "C": r.settings.get("C", ""),
-                "epsilon": r.settings.get("epsilon", ""),
+                "derivative": r.settings["derivative"],
+                "C": _setting(r.settings["C"]),
+                "epsilon": _setting(r.settings["epsilon"]),
             }
             for name, r in results.items()
         ]
@@ -219,9 +241,8 @@ def write_report(
     _generalisation(document, folder, ship, unseen)
     document.heading("IMO criteria check (MSC.137(76)) of the Mariner")
     document.paragraph(
-        "Standard manoeuvres from a straight approach at 15 knots, simulated with "
-        "the PMM coefficients and with the improved identification. The Mariner "
-        "fails the tactical diameter criterion (5 L) on both sides."
+        "Standard manoeuvres from a straight approach at the nominal speed, simulated with "
+        f"each model ({', '.join(assessments)}). {_failures(assessments)}"
     )
     document.table(_assessment_table(assessments))
     _gap(document, overall)
