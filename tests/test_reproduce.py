@@ -24,6 +24,7 @@ def results(tmp_path_factory):
 
 
 def test_every_output_is_written(results):
+    assert results.stat().st_mode & 0o055 == 0o055  # readable by others, not a private temp dir
     for name in ("report.md", "report.html"):
         assert (results / name).stat().st_size > 1000
     for stem in ("table3", "table4", "table5"):

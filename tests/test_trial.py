@@ -74,3 +74,15 @@ def test_failed_write_leaves_nothing(tmp_path, trial, monkeypatch):
 def test_trial_data_is_read_only(trial):
     with pytest.raises(ValueError):
         trial.x[0] = 1.0
+
+
+def test_written_files_get_ordinary_permissions(tmp_path, trial):
+    import os
+    import stat
+
+    mask = os.umask(0o022)
+    try:
+        trial.to_csv(tmp_path / "t.csv")
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE((tmp_path / "t.csv").stat().st_mode) == 0o644

@@ -12,6 +12,15 @@ from pathlib import Path
 from shipid.errors import InputError
 
 
+def _process_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _process_umask()  # read once at import: temporary files are created private (0600)
+
+
 @contextmanager
 def atomic_output(path: str | Path) -> Iterator[str]:
     """Yield a temporary path beside ``path``; move it into place only if the block succeeds.
@@ -28,6 +37,7 @@ def atomic_output(path: str | Path) -> Iterator[str]:
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -48,6 +58,7 @@ def staged_directory(path: str | Path, force: bool) -> Iterator[Path]:
     stage = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
     try:
         yield stage
+        os.chmod(stage, 0o777 & ~_UMASK)
         if path.exists():
             shutil.rmtree(path)
         os.replace(stage, path)
