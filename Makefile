@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce test lint benchmark generate clean
+.PHONY: reproduce test lint benchmark benchmark-identify generate clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,9 @@ lint: $(STAMP)
 
 benchmark: $(STAMP)
 	$(BIN)/python benchmarks/bench_simulate.py
+
+benchmark-identify: $(STAMP)
+	$(BIN)/python benchmarks/bench_identify.py
 
 generate: $(STAMP)
 	$(BIN)/python -c "from shipid.terms import regenerate_compiled_polynomial as g; g()"

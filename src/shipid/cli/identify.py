@@ -11,6 +11,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from shipid.cli._app import app, console, reports_input_errors
+from shipid.cli.refine import RefineOptions, refine_and_report
 from shipid.errors import InputError
 from shipid.identification import (
     DERIVATIVES,
@@ -19,6 +20,7 @@ from shipid.identification import (
     build_problem,
     derivative_estimator,
     fit_problem,
+    parse_remedy,
     search_hyperparameters,
 )
 from shipid.identification.fit import SVR_METHODS, check_settings
@@ -69,11 +71,33 @@ def identify_command(
     ] = False,
     savgol_window: Annotated[int, typer.Option(help="Savitzky-Golay window, samples.")] = 7,
     savgol_order: Annotated[int, typer.Option(help="Savitzky-Golay polynomial order.")] = 3,
-    n_jobs: Annotated[int, typer.Option(help="Parallel workers for --search.")] = 2,
+    n_jobs: Annotated[int, typer.Option(help="Parallel workers for --search and --bootstrap.")] = 2,
+    remedy: Annotated[
+        str,
+        typer.Option(
+            help="Drift remedy: none, noise-injection[:K], difference or structured[:TIES] "
+            "(see shipid.identification.remedies)."
+        ),
+    ] = "none",
+    refine: Annotated[
+        bool,
+        typer.Option(
+            help="Refine by output error (kept only if it predicts left-out trials better) "
+            "and report standard errors."
+        ),
+    ] = False,
+    segment: Annotated[float, typer.Option(help="--refine: shooting segment length, s.")] = 60.0,
+    bootstrap: Annotated[
+        int, typer.Option(help="--refine: bootstrap resamples over trials (0: none).")
+    ] = 0,
+    seed: Annotated[int, typer.Option(help="--refine: seed of the bootstrap resampling.")] = 0,
 ) -> None:
     """Identify the 40 Abkowitz coefficients from trials (SI units, radians)."""
     method_name, derivative_name = method.value, derivative.value
     check_settings(method_name, C, epsilon)
+    chosen_remedy = parse_remedy(remedy)
+    if search and chosen_remedy is not None:
+        raise InputError("--search tunes C and epsilon without a remedy: drop --remedy or --search")
     _check_output(out, (".json",), "--out")
     if table is not None:
         _check_output(table, (".md", ".csv"), "--table")
@@ -106,7 +130,24 @@ def identify_command(
             settings={"search": "leave-one-manoeuvre-out"},
         )
     else:
-        result = fit_problem(problem, loaded, method_name, C, epsilon)
+        result = fit_problem(problem, loaded, method_name, C, epsilon, remedy=chosen_remedy)
+    if refine:
+        used_C, used_epsilon = result.settings.get("C", C), result.settings.get("epsilon", epsilon)
+        result = refine_and_report(
+            result,
+            trials,
+            loaded,
+            lambda rest: fit_problem(
+                build_problem(rest, loaded, estimator),
+                loaded,
+                method_name,
+                used_C,
+                used_epsilon,
+                remedy=chosen_remedy,
+            ),
+            RefineOptions(segment, bootstrap, seed, n_jobs),
+            out,
+        )
     result.write_json(out)
     if table is not None:
         result.write_table(table)
@@ -119,19 +160,41 @@ def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None
         title=f"{result.method}, {result.settings['derivative']}: "
         f"errors against {result.ship or 'no reference'}"
     )
-    for column in ("equation", "median error (%)", "worst error (%)", "worst"):
+    for column in (
+        "equation",
+        "median error (%)",
+        "worst error (%)",
+        "worst",
+        "condition number",
+        "largest VIF",
+    ):
         grid.add_column(column, justify="right")
     frame = result.to_frame()
     for equation in ("X", "Y", "N", "all"):
         rows = frame if equation == "all" else frame[frame["equation"] == equation]
         errors = rows["rel_error_pct"].abs().dropna()
+        collinearity = _collinearity(result, equation)
         if errors.empty:
-            grid.add_row(equation, "—", "—", "—")
+            grid.add_row(equation, "—", "—", "—", *collinearity)
         else:
             grid.add_row(
-                equation, f"{errors.median():.3g}", f"{errors.max():.3g}", str(errors.idxmax())
+                equation,
+                f"{errors.median():.3g}",
+                f"{errors.max():.3g}",
+                str(errors.idxmax()),
+                *collinearity,
             )
     console.print(grid)
     if summary["n_above_10pct"]:
         console.print(f"{summary['n_above_10pct']} coefficient(s) more than 10 % off")
     console.print(f"wrote {out}" + (f" and {table}" if table else ""))
+
+
+def _collinearity(result: IdentifiedCoefficients, equation: str) -> tuple[str, str]:
+    """Condition number (unit-norm columns) and the largest VIF with its column, as text."""
+    diagnostics = result.diagnostics.get(equation)
+    if not diagnostics:
+        return "", ""
+    vif = diagnostics["vif"]
+    worst = max(vif, key=vif.get)
+    return f"{diagnostics['condition_number']:.3g}", f"{vif[worst]:.3g} ({worst})"
