@@ -90,7 +90,7 @@ def test_spline_differentiates_a_noisy_sine_better_than_differences():
 
 
 def test_registry_names_and_errors():
-    assert set(DERIVATIVES) == {"euler", "central", "central4", "savgol", "spline"}
+    assert set(DERIVATIVES) == {"euler", "central", "central4", "savgol", "spline", "kalman"}
     with pytest.raises(InputError, match="central4"):
         derivative_estimator("fivepoint")
     with pytest.raises(InputError, match="window"):

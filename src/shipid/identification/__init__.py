@@ -2,7 +2,8 @@
 
 The data flow, one module per box::
 
-    trials ──► derivatives (accelerations) ──► regression (features and targets, eqs. 9-15)
+    trials ──► derivatives (accelerations; state_estimation: the kalman smoother)
+           ──► regression (features and targets, eqs. 9-15) ──► remedies (drift remedies)
            ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
            ──► results (coefficients, errors, tables, JSON)
 
@@ -31,6 +32,14 @@ from shipid.identification.estimators import (
 )
 from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
 from shipid.identification.regression import RegressionProblem, build_problem, feature_matrix
+from shipid.identification.remedies import (
+    REMEDIES,
+    Difference,
+    NoiseInjection,
+    Structured,
+    Tie,
+    parse_remedy,
+)
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.identification.search import (
     C_GRID,
@@ -38,6 +47,7 @@ from shipid.identification.search import (
     SearchResult,
     search_hyperparameters,
 )
+from shipid.identification.state_estimation import KinematicSmoother
 from shipid.identification.svr_solver import SVRSolution, solve_svr
 
 __all__ = [
@@ -45,28 +55,35 @@ __all__ = [
     "DERIVATIVES",
     "EPSILON_GRID",
     "METHODS",
+    "REMEDIES",
     "CentralDifference",
     "CrossValidatedRidge",
     "DerivativeEstimate",
     "DerivativeEstimator",
+    "Difference",
     "FivePointDifference",
     "ForwardDifference",
     "IdentifiedCoefficients",
+    "KinematicSmoother",
     "LeastAbsoluteDeviation",
     "LeastSquares",
     "LinearEpsilonSVR",
+    "NoiseInjection",
     "RegressionProblem",
     "SVRSolution",
     "SavitzkyGolay",
     "SearchResult",
     "SklearnSVR",
     "SmoothingSpline",
+    "Structured",
+    "Tie",
     "build_problem",
     "derivative_estimator",
     "feature_matrix",
     "fit_problem",
     "identify",
     "make_estimator",
+    "parse_remedy",
     "search_hyperparameters",
     "solve_svr",
     "standardise",

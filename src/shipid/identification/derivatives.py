@@ -19,6 +19,10 @@ name          estimate at sample k                        samples dropped
               cross-validation
 ============  ==========================================  ==============================
 
+``kalman`` (:mod:`shipid.identification.state_estimation`, registered there) smooths the
+kinematics with a Rauch-Tung-Striebel smoother.  An estimator reads the trial columns named by
+its ``channels`` attribute (default ``("u", "v", "r")``) and returns values and rates of u, v, r.
+
 The finite differences return the measured values at the kept samples.  ``savgol`` and
 ``spline`` return their own smoothed values when ``smooth_states`` is true (the default), so
 that states and derivatives come from the same fit; this matters for noisy data, where the

@@ -25,6 +25,7 @@ from shipid.identification.estimators import (
     check_positive,
 )
 from shipid.identification.regression import RegressionProblem, build_problem
+from shipid.identification.remedies import Remedy, parse_remedy
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS
@@ -75,6 +76,7 @@ def fit_problem(
     C: Hyperparameter = 1e8,
     epsilon: Hyperparameter = 0.0,
     settings: Mapping[str, Any] | None = None,
+    remedy: str | Remedy | None = None,
 ) -> IdentifiedCoefficients:
     """Fit each equation of ``problem`` with ``method`` and collect the results.
 
@@ -89,8 +91,14 @@ def fit_problem(
         SVR hyperparameters (user's units, see :mod:`shipid.identification.estimators`).
     settings : mapping, optional
         Extra entries for the result's ``settings`` (e.g. how the problem was built).
+    remedy : str or Remedy, optional
+        A drift remedy (:mod:`shipid.identification.remedies`; a spec is parsed by
+        :func:`~shipid.identification.remedies.parse_remedy`) applied to ``problem`` before
+        the fit; the diagnostics describe the problem actually fitted.
     """
     check_settings(method, C, epsilon)
+    chosen = parse_remedy(remedy) if isinstance(remedy, str) else remedy
+    problem, expand = chosen.apply(problem) if chosen else (problem, dict)
     values: dict[str, float] = {}
     diagnostics = problem.diagnostics()
     for equation in EQUATIONS:
@@ -100,12 +108,15 @@ def fit_problem(
         estimator.fit(problem.features[equation], problem.targets[equation])
         diagnostics[equation].update(estimator.fit_info_, intercept=estimator.intercept_)
         values.update(zip(problem.column_names[equation], map(float, estimator.coef_), strict=True))
+    values = expand(values)
     used = {
         "derivative": problem.derivative,
         "n_samples": problem.n_samples,
         "trials": list(problem.trial_names),
         **(settings or {}),
     }
+    if chosen:
+        used["remedy"] = chosen.describe()
     if method in SVR_METHODS:
         used.update(C=_settings_value(C), epsilon=_settings_value(epsilon))
     return IdentifiedCoefficients(
@@ -129,19 +140,23 @@ def identify(
     derivative: str | DerivativeEstimator = "central4",
     C: Hyperparameter = 1e8,
     epsilon: Hyperparameter = 0.0,
+    remedy: str | Remedy | None = None,
     **derivative_options: Any,
 ) -> IdentifiedCoefficients:
     """Identify the 40 coefficients from trials: build the problem, fit, compare with the ship.
 
     ``derivative`` is an estimator or a name of
-    :data:`~shipid.identification.derivatives.DERIVATIVES`, built with ``derivative_options``.
+    :data:`~shipid.identification.derivatives.DERIVATIVES`, built with ``derivative_options``;
+    ``remedy`` a drift remedy or its spec (see :func:`fit_problem`).
     Every setting is validated before any work is done.
     """
     check_settings(method, C, epsilon)
+    if isinstance(remedy, str):
+        remedy = parse_remedy(remedy)
     estimator = (
         derivative_estimator(derivative, **derivative_options)
         if isinstance(derivative, str)
         else derivative
     )
     problem = build_problem(trials, ship, estimator)
-    return fit_problem(problem, ship, method, C, epsilon)
+    return fit_problem(problem, ship, method, C, epsilon, remedy=remedy)

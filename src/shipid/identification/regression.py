@@ -198,7 +198,8 @@ def _trial_rows(
     trial: Trial, ship: Ship, mass: NDArray[np.float64], estimator: DerivativeEstimator
 ) -> tuple[dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]], NDArray[np.int64]]:
     """Features and targets (per equation) of one trial, and the kept sample indices."""
-    signals = np.column_stack([getattr(trial, c) for c in _DIFFERENTIATED])
+    channels = getattr(estimator, "channels", _DIFFERENTIATED)
+    signals = np.column_stack([getattr(trial, c) for c in channels])
     estimate = estimator(signals, _time_step(trial))
     u, v, r = estimate.values.T
     du, dv, dr = estimate.rates.T

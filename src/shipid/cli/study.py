@@ -1,0 +1,61 @@
+"""``shipid study noise``: identification methods compared over noise levels and seeds."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from shipid.cli._app import app, console, reports_input_errors
+from shipid.errors import InputError
+from shipid.study import StudySettings, run_noise_study, write_study
+
+study_app = typer.Typer(help="Studies over many simulated trials.", no_args_is_help=True)
+app.add_typer(study_app, name="study")
+
+DEFAULT_METHODS = "svr:central4,svr:spline,svr:kalman,ridge:spline,svr:spline+structured"
+
+
+def _split(text: str, option: str) -> list[str]:
+    parts = [part.strip() for part in text.split(",") if part.strip()]
+    if not parts:
+        raise InputError(f"{option}: give a comma-separated list")
+    return parts
+
+
+def _levels(text: str) -> list[float]:
+    try:
+        return [float(part) for part in _split(text, "--levels")]
+    except ValueError:
+        raise InputError(f"--levels {text!r}: give numbers, e.g. 0,0.005,0.01") from None
+
+
+@study_app.command("noise")
+@reports_input_errors
+def noise_command(
+    levels: Annotated[
+        str, typer.Option(help="Relative noise levels, comma-separated (0.01 = 1 %).")
+    ] = "0,0.005,0.01,0.02",
+    seeds: Annotated[int, typer.Option(help="Number of noise seeds per level (0, 1, ...).")] = 20,
+    methods: Annotated[
+        str,
+        typer.Option(help="Method specs ESTIMATOR:DERIVATIVE[+REMEDY], comma-separated."),
+    ] = DEFAULT_METHODS,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("noise_study"),
+    force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
+    n_jobs: Annotated[int, typer.Option(help="Parallel workers (joblib).")] = 2,
+) -> None:
+    """Identify over noise levels and seeds; write runs.csv, summary.csv and noise_study.png."""
+    if out.exists() and not force:
+        raise InputError(f"output folder {str(out)!r} exists; use --force to overwrite it")
+    with console.status("running the noise study"):
+        result = run_noise_study(
+            _levels(levels),
+            seeds,
+            _split(methods, "--methods"),
+            settings=StudySettings(n_jobs=n_jobs),
+        )
+    folder = write_study(result, out, force=force)
+    console.print(result.summary.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    console.print(f"wrote {folder}/runs.csv, summary.csv and noise_study.png")

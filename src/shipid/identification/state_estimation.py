@@ -1,0 +1,247 @@
+"""State estimation before regression: a Rauch-Tung-Striebel smoother on the kinematics.
+
+The derivative method ``kalman`` (:class:`KinematicSmoother`) estimates the motion states
+(u, v, r) and their time derivatives of one trial from *all* its measured channels, fusing
+positions and heading with the velocities through the kinematic relations::
+
+    dpsi/dt = r,    dx/dt = u cos psi - v sin psi,    dy/dt = u sin psi + v cos psi.
+
+Three linear smoothers, each a constant-acceleration model (state: a position-like channel,
+its rate and its acceleration, driven by white jerk of spectral density ``q``), run per trial:
+
+1. heading: measured ``psi`` (unwrapped) and ``r``; gives smoothed psi, r and dr/dt;
+2. earth x and 3. earth y: measured ``x``, ``y`` and the earth-frame velocities rotated from the
+   measured ``u, v`` with the smoothed heading (their noise variances rotated alike; the small
+   correlation between the two earth axes is neglected).
+
+The body-frame states follow by rotating back, ``u = xd cos psi + yd sin psi``,
+``v = -xd sin psi + yd cos psi``, and the accelerations by differentiating that rotation,
+``du/dt = xdd cos psi + ydd sin psi + r v``, ``dv/dt = -xdd sin psi + ydd cos psi - r u``.
+So states and accelerations come from one consistent estimate, as in the EKF + RTS smoother
+before least squares of Alexandersson, Mao & Ringsberg (2022), Ocean Eng. 266:112940 (theirs
+smooths on the full ship model; this one only on the kinematics, so no coefficient is assumed).
+
+Noise levels: each channel's white-noise standard deviation is given (``sigma``) or estimated
+from the data as the normalised median absolute third difference, ``1.4826 MAD(D^3 z) / sqrt(20)``
+(a smooth signal's third difference at 2 Hz is far below the noise of interest); the jerk
+density ``q`` of each smoother maximises the Kalman filter's likelihood of the measurements
+(bounded search over log q).
+
+Why no library: ``filterpy`` (the well-kept Kalman package on PyPI) runs its filter and RTS
+smoother step by step in Python and has no likelihood-based noise tuning; the model here is
+linear with 3 states and 2 measurements, so a compiled 60-line filter-smoother (numba, as the
+simulator) is both shorter to verify and about a hundred times faster, which matters in the
+noise study's likelihood searches.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+from scipy.optimize import minimize_scalar
+
+from shipid.errors import InputError
+from shipid.identification.derivatives import DERIVATIVES, DerivativeEstimate
+
+CHANNELS: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r")
+"""Trial columns the smoother reads, in the order of its ``signals``."""
+
+_MAD_TO_SIGMA = 1.4826 / math.sqrt(20.0)
+"""Normalises the MAD of third differences of white noise (variance 20 sigma^2) to sigma."""
+
+_LOG_Q_RANGE = (-30.0, 3.0)
+"""Search interval of ln q around the rough jerk scale of the data (see :func:`_jerk_scale`)."""
+
+
+def constant_acceleration(dt: float, q: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Transition matrix and process noise covariance of the white-jerk model over ``dt`` s.
+
+    Returns
+    -------
+    F, Q : ndarray, shape (3, 3)
+        For the state (p, dp/dt, d2p/dt2) and jerk spectral density ``q`` (units of p^2/s^5).
+    """
+    F = np.array([[1.0, dt, dt * dt / 2], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+    Q = q * np.array(
+        [
+            [dt**5 / 20, dt**4 / 8, dt**3 / 6],
+            [dt**4 / 8, dt**3 / 3, dt**2 / 2],
+            [dt**3 / 6, dt**2 / 2, dt],
+        ]
+    )
+    return F, Q
+
+
+@njit(cache=True)
+def _filter_smooth(z, variance, F, Q, x0, P0):
+    """Kalman filter and RTS smoother measuring the first two of three states.
+
+    z, variance : (n, 2) measurements and their noise variances; returns the smoothed states
+    (n, 3) and the log-likelihood of the measurements.
+    """
+    n = z.shape[0]
+    xp = np.empty((n, 3))
+    Pp = np.empty((n, 3, 3))
+    xf = np.empty((n, 3))
+    Pf = np.empty((n, 3, 3))
+    x, P = x0.copy(), P0.copy()
+    loglik = 0.0
+    for k in range(n):
+        if k > 0:
+            x = F @ x
+            P = F @ P @ F.T + Q
+        xp[k], Pp[k] = x, P
+        S = P[:2, :2].copy()
+        S[0, 0] += variance[k, 0]
+        S[1, 1] += variance[k, 1]
+        det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+        Sinv = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / det
+        e = z[k] - x[:2]
+        K = np.ascontiguousarray(P[:, :2]) @ Sinv
+        x = x + K @ e
+        P = P - K @ np.ascontiguousarray(P[:2, :])
+        P = 0.5 * (P + P.T)
+        xf[k], Pf[k] = x, P
+        loglik -= 0.5 * (math.log(det) + e @ Sinv @ e + 2.0 * math.log(2.0 * math.pi))
+    xs = np.empty((n, 3))
+    xs[n - 1] = xf[n - 1]
+    for k in range(n - 2, -1, -1):
+        gain = Pf[k] @ F.T @ np.linalg.inv(Pp[k + 1])
+        xs[k] = xf[k] + gain @ (xs[k + 1] - xp[k + 1])
+    return xs, loglik
+
+
+def noise_sigma(signal: NDArray[np.float64]) -> float:
+    """White-noise standard deviation of a sampled signal from its third differences.
+
+    Parameters
+    ----------
+    signal : ndarray, shape (n,), n >= 4
+
+    Returns
+    -------
+    float
+        ``1.4826 median|D^3 z - median D^3 z| / sqrt(20)``, units of the signal; floored at
+        1e-12 times the signal's RMS so that a clean record still gives a proper filter.
+    """
+    third = np.diff(signal, n=3)
+    mad = float(np.median(np.abs(third - np.median(third))))
+    floor = 1e-12 * float(np.sqrt(np.mean(signal * signal))) + 1e-300
+    return max(_MAD_TO_SIGMA * mad, floor)
+
+
+def _jerk_scale(rate: NDArray[np.float64], dt: float) -> float:
+    """Rough jerk spectral density of the data: mean squared second difference of the rate."""
+    second = np.diff(rate, n=2) / dt**2
+    return float(np.mean(second * second)) * dt + 1e-300
+
+
+def smooth_channel(
+    z: NDArray[np.float64], variance: NDArray[np.float64], dt: float
+) -> NDArray[np.float64]:
+    """Smoothed (p, dp/dt, d2p/dt2) from measured p and dp/dt, the jerk density by likelihood.
+
+    Parameters
+    ----------
+    z : ndarray, shape (n, 2)
+        Measured p and dp/dt.
+    variance : ndarray, shape (n, 2)
+        Their white-noise variances.
+    dt : float
+        Sampling interval, s.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+    """
+    x0 = np.array([z[0, 0], z[0, 1], 0.0])
+    spread = np.array([np.std(z[:, 0]), np.std(z[:, 1]), np.std(np.diff(z[:, 1])) / dt])
+    P0 = np.diag((spread + np.sqrt(variance[0].max())) ** 2 + 1e-300)
+    scale = math.log(_jerk_scale(z[:, 1], dt))
+
+    def run(log_q: float) -> tuple[NDArray[np.float64], float]:
+        F, Q = constant_acceleration(dt, math.exp(log_q))
+        states, loglik = _filter_smooth(z, variance, F, Q, x0, P0)
+        return states, loglik
+
+    best = minimize_scalar(
+        lambda log_q: -run(log_q)[1],
+        bounds=(scale + _LOG_Q_RANGE[0], scale + _LOG_Q_RANGE[1]),
+        method="bounded",
+        options={"xatol": 0.05},
+    )
+    return run(float(best.x))[0]
+
+
+@dataclass(frozen=True)
+class KinematicSmoother:
+    """The ``kalman`` derivative method (see the module docstring).
+
+    Attributes
+    ----------
+    sigma : Mapping[str, float], optional
+        White-noise standard deviation of some of :data:`CHANNELS` (SI units, rad); the others
+        are estimated from the data by :func:`noise_sigma`.
+    trim : int
+        Samples dropped at each end of a trial (the smoother has no end bias, but its end
+        estimates rest on one side's data only).
+    """
+
+    sigma: Mapping[str, float] = field(default_factory=dict)
+    trim: int = 2
+    channels: ClassVar[tuple[str, ...]] = CHANNELS
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.sigma) - set(CHANNELS))
+        if unknown:
+            raise InputError(f"kalman sigma for unknown channel(s) {', '.join(unknown)}")
+        if not all(math.isfinite(s) and s > 0 for s in self.sigma.values()):
+            raise InputError("kalman sigma values must be positive numbers")
+        if self.trim < 0:
+            raise InputError(f"kalman trim must be >= 0, got {self.trim}")
+
+    @property
+    def min_samples(self) -> int:
+        return 2 * self.trim + 8
+
+    def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        """Smoothed u, v, r and their derivatives from ``signals`` (n, 6) of :data:`CHANNELS`."""
+        measured = dict(zip(CHANNELS, signals.T, strict=True))
+        measured["psi"] = np.unwrap(measured["psi"])
+        sigma = {c: self.sigma.get(c) or noise_sigma(measured[c]) for c in CHANNELS}
+        ones = np.ones(len(signals))
+        heading = smooth_channel(
+            np.column_stack([measured["psi"], measured["r"]]),
+            np.column_stack([ones * sigma["psi"] ** 2, ones * sigma["r"] ** 2]),
+            dt,
+        )
+        psi, r, rdot = heading.T
+        c, s = np.cos(psi), np.sin(psi)
+        u_m, v_m = measured["u"], measured["v"]
+        var_u, var_v = sigma["u"] ** 2, sigma["v"] ** 2
+        along_x = smooth_channel(
+            np.column_stack([measured["x"], c * u_m - s * v_m]),
+            np.column_stack([ones * sigma["x"] ** 2, c * c * var_u + s * s * var_v]),
+            dt,
+        )
+        along_y = smooth_channel(
+            np.column_stack([measured["y"], s * u_m + c * v_m]),
+            np.column_stack([ones * sigma["y"] ** 2, s * s * var_u + c * c * var_v]),
+            dt,
+        )
+        (_, xd, xdd), (_, yd, ydd) = along_x.T, along_y.T
+        u, v = c * xd + s * yd, -s * xd + c * yd
+        udot, vdot = c * xdd + s * ydd + r * v, -s * xdd + c * ydd - r * u
+        kept = np.arange(self.trim, len(signals) - self.trim)
+        values = np.column_stack([u, v, r])[kept]
+        rates = np.column_stack([udot, vdot, rdot])[kept]
+        return DerivativeEstimate(kept, values, rates)
+
+
+DERIVATIVES["kalman"] = KinematicSmoother

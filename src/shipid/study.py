@@ -1,0 +1,441 @@
+"""The noise study: identification methods compared over noise levels and seeds.
+
+For every noise level and seed the paper's training set (35 deg turn, 10/10, 15/15, 20/20
+zig-zags) gets relative measurement noise on x, y, psi, u, v, r (:mod:`shipid.noise`), and every
+method identifies the 40 coefficients from the same noisy trials.  Each result is scored by its
+coefficient errors against the ship's own and by predictions of manoeuvres not in the training
+set (:data:`HELD_OUT`: 35 deg turns to port and starboard, 20/10 and 30/30 zig-zags), simulated
+with the identified and the true coefficients (:func:`shipid.validation.validate`).
+
+A method spec is ``ESTIMATOR:DERIVATIVE[+REMEDY][+STEP...]`` (:func:`parse_method`):
+an estimator of :data:`~shipid.identification.fit.METHODS`, a derivative method of
+:data:`~shipid.identification.derivatives.DERIVATIVES`, optionally one drift remedy
+(:func:`~shipid.identification.remedies.parse_remedy`; the CLI separates methods by commas, so
+custom ties are for the Python API) and post-regression steps by name from :data:`POST_STEPS`,
+applied in order to the regression estimate: ``+refine`` runs the output-error refinement
+(:func:`shipid.identification.refine.refine`, about a minute per run on the training set).
+
+Seeds: trial ``i`` of seed ``s`` is perturbed with the seed drawn from
+``numpy.random.SeedSequence([s, i])``, the same at every level (common random numbers: the
+levels differ only in scale), and noise injection uses ``s``.  The work is split by (level,
+seed) over joblib workers and collected in order, so the same arguments give the same tables,
+bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from joblib import Parallel, delayed
+from matplotlib.figure import Figure
+
+from shipid.errors import InputError
+from shipid.files import atomic_output, staged_directory
+from shipid.identification import (
+    DERIVATIVES,
+    METHODS,
+    IdentifiedCoefficients,
+    RegressionProblem,
+    build_problem,
+    fit_problem,
+    parse_remedy,
+)
+from shipid.identification.refine import refine
+from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
+from shipid.noise import NoiseModel
+from shipid.plotting import save_figure
+from shipid.ship import Ship, load_ship
+from shipid.simulate import simulate
+from shipid.terms import EQUATIONS
+from shipid.trial import Trial
+from shipid.validation import Validation, validate
+
+PostStep = Callable[[IdentifiedCoefficients, Sequence[Trial], Ship], IdentifiedCoefficients]
+"""A step after the regression: (estimate, noisy training trials, ship) -> new estimate."""
+
+
+def _refine_step(
+    estimate: IdentifiedCoefficients, trials: Sequence[Trial], ship: Ship
+) -> IdentifiedCoefficients:
+    """Output-error refinement, kept only if it predicts left-out trials better."""
+    return refine(estimate, trials, ship).result
+
+
+POST_STEPS: dict[str, PostStep] = {"refine": _refine_step}
+"""Post-regression steps by the name a method spec uses after ``+``."""
+
+HELD_OUT: tuple[Manoeuvre, ...] = (
+    Turning(math.radians(35), side="port"),
+    Turning(math.radians(35), side="starboard"),
+    ZigZag(math.radians(20), math.radians(10)),
+    ZigZag(math.radians(30), math.radians(30)),
+)
+"""Prediction manoeuvres; the starboard turn differs from the training turn in duration only."""
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """One identification method of the study (see the module docstring).
+
+    Attributes
+    ----------
+    estimator : str
+        A key of :data:`~shipid.identification.fit.METHODS`.
+    derivative : str
+        A key of :data:`~shipid.identification.derivatives.DERIVATIVES`.
+    remedy : str
+        A remedy spec, ``"none"`` for none.
+    steps : tuple of str
+        Keys of :data:`POST_STEPS`, applied in order.
+    """
+
+    estimator: str
+    derivative: str
+    remedy: str = "none"
+    steps: tuple[str, ...] = ()
+
+    @property
+    def label(self) -> str:
+        """The canonical spec, e.g. ``"svr:spline+structured"``."""
+        extras = ([] if self.remedy == "none" else [self.remedy]) + list(self.steps)
+        return "+".join([f"{self.estimator}:{self.derivative}", *extras])
+
+
+def parse_method(spec: str) -> MethodSpec:
+    """A :class:`MethodSpec` from ``ESTIMATOR:DERIVATIVE[+REMEDY][+STEP...]``.
+
+    Raises
+    ------
+    InputError
+        On an unknown estimator, derivative, remedy or step, or two remedies.
+    """
+    head, *extras = spec.strip().split("+")
+    estimator, _, derivative = head.partition(":")
+    if estimator not in METHODS:
+        raise InputError(f"method {spec!r}: unknown estimator {estimator!r}; use {list(METHODS)}")
+    if derivative not in DERIVATIVES:
+        raise InputError(
+            f"method {spec!r}: unknown derivative {derivative!r}; use {list(DERIVATIVES)}"
+        )
+    remedies = [extra for extra in extras if extra not in POST_STEPS]
+    if len(remedies) > 1:
+        raise InputError(f"method {spec!r}: at most one remedy, got {remedies}")
+    for remedy in remedies:
+        parse_remedy(remedy)
+    steps = tuple(extra for extra in extras if extra in POST_STEPS)
+    return MethodSpec(estimator, derivative, remedies[0] if remedies else "none", steps)
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """Durations and sampling of the study's simulations (s, Hz) and its parallelism."""
+
+    training_duration: float = 300.0
+    rate: float = 2.0
+    turn_duration: float = 720.0
+    zigzag_duration: float = 480.0
+    n_jobs: int = 2
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0:
+            raise InputError(f"n_jobs must be a non-zero integer (joblib), got {self.n_jobs!r}")
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """The study's tables.
+
+    Attributes
+    ----------
+    runs : DataFrame
+        One row per (level, seed, method); columns in :func:`_score`.
+    summary : DataFrame
+        One row per (level, method): medians over seeds (see :func:`summarise`).
+    """
+
+    runs: pd.DataFrame
+    summary: pd.DataFrame = field(repr=False)
+
+
+def check_levels(levels: Iterable[float]) -> tuple[float, ...]:
+    """The levels as floats; :class:`InputError` unless finite, non-negative and not empty."""
+    values = tuple(float(level) for level in levels)
+    if not values or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise InputError(f"noise levels must be finite and non-negative, got {list(values)}")
+    return values
+
+
+def check_seeds(seeds: int | Sequence[int]) -> tuple[int, ...]:
+    """Seeds ``0 .. seeds - 1`` for a count, or the given integers; :class:`InputError` else."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int | Sequence):
+        raise InputError(f"seeds must be a count or a list of integers, got {seeds!r}")
+    if isinstance(seeds, int):
+        if seeds < 1:
+            raise InputError(f"the number of seeds must be at least 1, got {seeds}")
+        return tuple(range(seeds))
+    if not seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+        raise InputError(f"seeds must be integers, got {list(seeds)!r}")
+    return tuple(seeds)
+
+
+MAJOR_SHARE = 0.1
+"""A coefficient is *major* when its force contribution is at least this share of the largest
+in its equation (see :func:`major_coefficients`)."""
+
+
+def major_coefficients(
+    ship: Ship, clean: Sequence[Trial], share: float = MAJOR_SHARE
+) -> tuple[str, ...]:
+    """The coefficients with the largest force contributions on the clean training trials.
+
+    The contribution of coefficient ``j`` is ``|c_j| RMS(column j)`` (the RMS of its term of
+    eqs. (2)-(4) over the trials), with the ship's own ``c_j``; those at least ``share`` times
+    the largest of their equation are returned, in term order.
+    """
+    problem = build_problem(clean, ship, "central4")
+    major: list[str] = []
+    for eq in EQUATIONS:
+        names = problem.column_names[eq]
+        rms = np.sqrt(np.mean(problem.features[eq] ** 2, axis=0))
+        contribution = np.abs([ship.coefficients[name] for name in names]) * rms
+        largest = float(contribution.max())
+        major += [n for n, c in zip(names, contribution, strict=True) if c >= share * largest]
+    return tuple(major)
+
+
+def trial_seed(seed: int, index: int) -> int:
+    """The noise seed of training trial ``index`` under study seed ``seed``."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def run_noise_study(
+    levels: Iterable[float],
+    seeds: int | Sequence[int],
+    methods: Sequence[str],
+    ship: Ship | None = None,
+    settings: StudySettings = StudySettings(),
+) -> StudyResult:
+    """Identify with every method at every noise level and seed, and score the results.
+
+    Parameters
+    ----------
+    levels : iterable of float
+        Relative noise levels (0.01: sigma = 1 % of each channel's standard deviation).
+    seeds : int or sequence of int
+        A number of seeds (0, 1, ...) or the seeds themselves.
+    methods : sequence of str
+        Method specs (:func:`parse_method`).
+    ship : Ship, optional
+        The true ship (default the Mariner).
+    settings : StudySettings
+
+    Raises
+    ------
+    InputError
+        On a bad level, seed or method, before any work is done.
+    """
+    grid = [(level, seed) for level in check_levels(levels) for seed in check_seeds(seeds)]
+    specs = [parse_method(spec) for spec in methods]
+    if not specs:
+        raise InputError("no methods given")
+    ship = ship or load_ship("mariner")
+    clean = simulate(
+        ship, paper_training_set(), duration=settings.training_duration, rate=settings.rate
+    )
+    assert isinstance(clean, list)
+    steps = {name: POST_STEPS[name] for spec in specs for name in spec.steps}
+    major = major_coefficients(ship, clean)
+    parts = Parallel(n_jobs=settings.n_jobs)(
+        delayed(_run_cell)(ship, clean, level, seed, specs, steps, major, settings)
+        for level, seed in grid
+    )
+    runs = pd.DataFrame([row for part in parts for row in part])
+    return StudyResult(runs=runs, summary=summarise(runs))
+
+
+def _run_cell(
+    ship: Ship,
+    clean: Sequence[Trial],
+    level: float,
+    seed: int,
+    specs: Sequence[MethodSpec],
+    steps: Mapping[str, PostStep],
+    major: Sequence[str],
+    settings: StudySettings,
+) -> list[dict[str, Any]]:
+    """All methods on one noisy copy of the training set (``steps``: the specs' post-steps,
+    resolved in the parent process so that workers need no registry)."""
+    noise = NoiseModel(relative=level)
+    noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
+    problems: dict[str, RegressionProblem] = {}
+    rows = []
+    for spec in specs:
+        if spec.derivative not in problems:
+            problems[spec.derivative] = build_problem(noisy, ship, spec.derivative)
+        result = fit_problem(
+            problems[spec.derivative],
+            ship,
+            spec.estimator,
+            remedy=parse_remedy(spec.remedy, seed=seed),
+        )
+        for step in spec.steps:
+            result = steps[step](result, noisy, ship)
+        rows.append(
+            {
+                "level": level,
+                "seed": seed,
+                "method": spec.label,
+                **_score(ship, result, major, settings),
+            }
+        )
+    return rows
+
+
+def _score(
+    ship: Ship, result: IdentifiedCoefficients, major: Sequence[str], settings: StudySettings
+) -> dict[str, Any]:
+    """Coefficient errors and held-out prediction errors of one result.
+
+    Columns: ``coef_median_pct``, ``coef_worst_pct``, ``coef_worst``, ``coef_major_worst_pct``
+    (the largest error among the ``major`` coefficients); per held-out manoeuvre
+    ``heading_rmse_deg:<label>``; per turn ``td_error_pct:<label>`` (tactical diameter,
+    100 (predicted - true) / true); per zig-zag ``overshoot1_error_deg:<label>`` and
+    ``overshoot2_error_deg:<label>`` (predicted - true); ``diverged`` (a prediction blew up:
+    its columns are NaN).
+    """
+    summary = result.summary()
+    errors = result.to_frame()["rel_error_pct"].abs()
+    row: dict[str, Any] = {
+        "coef_median_pct": summary["median_error_pct"],
+        "coef_worst_pct": summary["worst_error_pct"],
+        "coef_worst": summary["worst"],
+        "coef_major_worst_pct": float(errors[list(major)].max()),
+    }
+    try:
+        compared = _predict(ship, result.vector(), settings)
+    except InputError:  # validate's message for a simulation that diverged
+        return {**row, **{key: math.nan for key in _prediction_keys()}, "diverged": True}
+    for check in compared:
+        row.update(_prediction_errors(check))
+    return {**row, "diverged": False}
+
+
+def _predict(ship: Ship, vector: np.ndarray, settings: StudySettings) -> list[Validation]:
+    turns = [m for m in HELD_OUT if isinstance(m, Turning)]
+    zigzags = [m for m in HELD_OUT if isinstance(m, ZigZag)]
+    return [
+        *validate(ship, vector, turns, duration=settings.turn_duration, rate=settings.rate),
+        *validate(ship, vector, zigzags, duration=settings.zigzag_duration, rate=settings.rate),
+    ]
+
+
+def _metric(metrics: Mapping[str, object], key: str) -> float:
+    value = metrics.get(key)
+    return math.nan if value is None else float(value)  # type: ignore[arg-type]
+
+
+def _prediction_errors(check: Validation) -> dict[str, float]:
+    ref, pred = check.reference_metrics, check.predicted_metrics
+    errors = {f"heading_rmse_deg:{check.name}": check.heading_rmse_deg}
+    if ref["kind"] == "turning":
+        true = _metric(ref, "tactical_diameter_m")
+        errors[f"td_error_pct:{check.name}"] = (
+            100 * (_metric(pred, "tactical_diameter_m") - true) / true
+        )
+    else:
+        for which in ("first", "second"):
+            key = f"{which}_overshoot_deg"
+            number = "1" if which == "first" else "2"
+            errors[f"overshoot{number}_error_deg:{check.name}"] = _metric(pred, key) - _metric(
+                ref, key
+            )
+    return errors
+
+
+def _prediction_keys() -> list[str]:
+    keys = []
+    for manoeuvre in HELD_OUT:
+        keys.append(f"heading_rmse_deg:{manoeuvre.label}")
+        if isinstance(manoeuvre, Turning):
+            keys.append(f"td_error_pct:{manoeuvre.label}")
+        else:
+            keys += [f"overshoot{n}_error_deg:{manoeuvre.label}" for n in ("1", "2")]
+    return keys
+
+
+SUMMARY_COLUMNS: dict[str, str] = {
+    "coef_median_pct": "median over coefficients of |relative error|, %",
+    "coef_worst_pct": "largest |relative error| over coefficients, %",
+    "coef_major_worst_pct": "largest |relative error| of the major coefficients, %",
+    "td_error_pct": "largest |tactical diameter error| of the two turns, %",
+    "overshoot_error_deg": "largest |overshoot error| of the held-out zig-zags, deg",
+    "heading_rmse_deg": "largest heading RMSE of the held-out manoeuvres, deg",
+}
+"""The summary's figures; each is the median over seeds of the per-run value described."""
+
+
+def summarise(runs: pd.DataFrame) -> pd.DataFrame:
+    """Median over seeds, per (level, method), of the :data:`SUMMARY_COLUMNS` figures.
+
+    A diverged run counts as NaN (left out of the median) and is counted in ``n_diverged``;
+    ``n_seeds`` is the number of runs.
+    """
+    per_run = pd.DataFrame(
+        {
+            "level": runs["level"],
+            "method": runs["method"],
+            "coef_median_pct": runs["coef_median_pct"],
+            "coef_worst_pct": runs["coef_worst_pct"],
+            "coef_major_worst_pct": runs["coef_major_worst_pct"],
+            "td_error_pct": _largest(runs, "td_error_pct:"),
+            "overshoot_error_deg": _largest(runs, "overshoot"),
+            "heading_rmse_deg": _largest(runs, "heading_rmse_deg:"),
+            "diverged": runs["diverged"].astype(int),
+        }
+    )
+    grouped = per_run.groupby(["level", "method"], sort=False)
+    summary = grouped[list(SUMMARY_COLUMNS)].median()
+    summary["n_seeds"] = grouped.size()
+    summary["n_diverged"] = grouped["diverged"].sum()
+    return summary.reset_index()
+
+
+def _largest(runs: pd.DataFrame, prefix: str) -> pd.Series:
+    columns = [c for c in runs.columns if c.startswith(prefix)]
+    return runs[columns].abs().max(axis=1, skipna=False)
+
+
+def study_figure(summary: pd.DataFrame) -> Figure:
+    """One panel per :data:`SUMMARY_COLUMNS` figure against noise level (%), a line per method."""
+    figure = Figure(figsize=(17, 8.5), layout="constrained")
+    axes = figure.subplots(2, 3).ravel()
+    for ax, (column, title) in zip(axes, SUMMARY_COLUMNS.items(), strict=True):
+        for method, rows in summary.groupby("method", sort=False):
+            ax.plot(100 * rows["level"], rows[column], marker="o", label=str(method))
+        ax.set_yscale("log")
+        ax.set_xlabel("noise level, % of each channel's standard deviation")
+        ax.set_title(title + " (median over seeds)", fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+    handles, labels = axes[0].get_legend_handles_labels()
+    figure.legend(handles, labels, loc="outside right center", fontsize=8)
+    return figure
+
+
+def write_study(result: StudyResult, out: str | Path, force: bool = False) -> Path:
+    """Write ``runs.csv``, ``summary.csv`` and ``noise_study.png`` into the folder ``out``.
+
+    The folder is written in full or not at all (:func:`shipid.files.staged_directory`).
+    """
+    out = Path(out)
+    with staged_directory(out, force) as stage:
+        for name, frame in (("runs", result.runs), ("summary", result.summary)):
+            with atomic_output(stage / f"{name}.csv") as tmp:
+                frame.to_csv(tmp, index=False, float_format="%.17g")
+        save_figure(study_figure(result.summary), stage / "noise_study.png")
+    return out

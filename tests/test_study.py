@@ -1,0 +1,126 @@
+"""The noise study: method specs, a tiny deterministic run, files and the CLI."""
+
+import math
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from shipid.cli import app
+from shipid.errors import InputError
+from shipid.identification import IdentifiedCoefficients
+from shipid.manoeuvres import paper_training_set
+from shipid.ship import load_ship
+from shipid.simulate import simulate
+from shipid.study import (
+    POST_STEPS,
+    MethodSpec,
+    StudySettings,
+    check_levels,
+    check_seeds,
+    major_coefficients,
+    parse_method,
+    run_noise_study,
+    write_study,
+)
+
+TINY = StudySettings(training_duration=150, turn_duration=400, zigzag_duration=250, n_jobs=1)
+METHODS = ["lad:central4", "ols:kalman+structured"]
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    return run_noise_study([0.0, 0.01], 2, METHODS, settings=replace(TINY, n_jobs=2))
+
+
+def test_method_specs_parse_to_canonical_labels():
+    assert parse_method("svr:spline") == MethodSpec("svr", "spline")
+    spec = parse_method("ridge:kalman+noise-injection:0.02")
+    assert spec.remedy == "noise-injection:0.02"
+    assert spec.label == "ridge:kalman+noise-injection:0.02"
+
+
+@pytest.mark.parametrize(
+    "spec", ["foo:central4", "svr:foo", "svr", "svr:spline+foo", "svr:spline+difference+structured"]
+)
+def test_bad_method_specs_are_input_errors(spec):
+    with pytest.raises(InputError):
+        parse_method(spec)
+
+
+def test_post_steps_run_after_the_regression(monkeypatch):
+    assert parse_method("svr:spline+refine").steps == ("refine",)
+    with pytest.raises(InputError, match="bogus"):
+        parse_method("svr:spline+bogus")
+
+    def oracle(result, trials, ship):  # stands in for refine: returns the true coefficients
+        return IdentifiedCoefficients(values=dict(ship.coefficients), reference=result.reference)
+
+    monkeypatch.setitem(POST_STEPS, "refine", oracle)
+    assert parse_method("svr:spline+structured+refine").steps == ("refine",)
+    study = run_noise_study([0.02], [0], ["ols:central4", "ols:central4+refine"], settings=TINY)
+    plain, refined = study.runs["coef_worst_pct"]
+    assert plain > 1 and refined == 0
+
+
+@pytest.mark.parametrize("levels", [[-0.01], [math.nan], []])
+def test_bad_levels(levels):
+    with pytest.raises(InputError):
+        check_levels(levels)
+
+
+@pytest.mark.parametrize("seeds", [0, 1.5, [1, 2.0], "3", True])
+def test_bad_seeds(seeds):
+    with pytest.raises(InputError):
+        check_seeds(seeds)
+
+
+def test_tiny_study_scores_every_method_and_noise_hurts(tiny):
+    runs, summary = tiny.runs, tiny.summary
+    assert len(runs) == 2 * 2 * len(METHODS)
+    assert not runs["diverged"].any()
+    clean = summary[(summary["level"] == 0) & (summary["method"] == "lad:central4")].iloc[0]
+    noisy = summary[(summary["level"] == 0.01) & (summary["method"] == "lad:central4")].iloc[0]
+    assert clean["coef_median_pct"] < 0.01 and clean["td_error_pct"] < 0.01
+    assert noisy["coef_median_pct"] > 100 * clean["coef_median_pct"]
+    assert list(summary["n_seeds"]) == [2] * 4
+
+
+def test_study_is_deterministic_bit_for_bit(tiny, tmp_path):
+    again = run_noise_study([0.0, 0.01], 2, METHODS, settings=TINY)  # and in one process
+    pd.testing.assert_frame_equal(again.runs, tiny.runs, check_exact=True)
+    write_study(tiny, tmp_path / "a")
+    write_study(again, tmp_path / "b")
+    for name in ("runs.csv", "summary.csv"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    assert (tmp_path / "a" / "noise_study.png").stat().st_size > 10_000
+
+
+def test_cli_happy_path_and_bad_input(tmp_path):
+    runner = CliRunner()
+    out = tmp_path / "study"
+    args = ["study", "noise", "--levels", "0.01", "--seeds", "1", "--methods", "ols:central4"]
+    args += ["--n-jobs", "1"]
+    result = runner.invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.iterdir()) == ["noise_study.png", "runs.csv", "summary.csv"]
+    assert runner.invoke(app, [*args, "--out", str(out)]).exit_code == 2  # exists, no --force
+    for bad in (
+        ["--levels", "-0.01"],
+        ["--levels", "a,b"],
+        ["--seeds", "1.5"],
+        ["--methods", "svr:nope"],
+    ):
+        target = tmp_path / "never"
+        failed = runner.invoke(app, ["study", "noise", *bad, "--out", str(target)])
+        assert failed.exit_code == 2, (bad, failed.output)
+        assert not target.exists()
+
+
+def test_major_coefficients_are_the_large_force_terms():
+    ship = load_ship("mariner")
+    clean = simulate(ship, paper_training_set(), duration=150, rate=2)
+    major = major_coefficients(ship, clean)
+    assert {"Xu", "Yv", "Yr", "Yd", "Nv", "Nr", "Nd"} <= set(major)
+    assert not {"Yvdd", "Nvdd", "Y0", "N0"} & set(major)
