@@ -99,6 +99,9 @@ def identify_command(
     if search and chosen_remedy is not None:
         raise InputError("--search tunes C and epsilon without a remedy: drop --remedy or --search")
     _check_output(out, (".json",), "--out")
+    refine_options = RefineOptions(segment, bootstrap, seed, n_jobs)
+    if refine:
+        refine_options.check(len(trial_files))
     if table is not None:
         _check_output(table, (".md", ".csv"), "--table")
     options = (
@@ -145,7 +148,7 @@ def identify_command(
                 used_epsilon,
                 remedy=chosen_remedy,
             ),
-            RefineOptions(segment, bootstrap, seed, n_jobs),
+            refine_options,
             out,
         )
     result.write_json(out)

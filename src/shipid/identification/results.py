@@ -7,7 +7,10 @@ The JSON file written by :meth:`IdentifiedCoefficients.write_json` has the membe
 * ``reference``: name -> the ship file's value (or null when there is none) and ``ship``,
 * ``method`` and ``settings`` (derivative, C, epsilon, ...),
 * ``diagnostics``: per equation the condition numbers, variance inflation factors, the
-  intercept and the solver's facts (fit time, iterations, objective, ...).
+  intercept and the solver's facts (fit time, iterations, objective, ...); after an
+  output-error refinement also ``refinement`` and ``uncertainty`` (standard errors, the
+  correlation matrix, bootstrap intervals, the names flagged undetermined), which
+  :meth:`IdentifiedCoefficients.to_frame` and the tables show.
 
 Relative errors are ``100 (identified - reference) / |reference|`` per cent; the paper's
 Tables III-V print values in units of 1e-5, as :meth:`IdentifiedCoefficients.to_markdown` does.
@@ -86,8 +89,13 @@ class IdentifiedCoefficients:
         frame = pd.DataFrame(
             rows,
             columns=["name", "equation", "identified", "reference", "abs_error", "rel_error_pct"],
-        )
-        return frame.set_index("name")
+        ).set_index("name")
+        uncertainty = self.diagnostics.get("uncertainty")
+        if uncertainty:
+            frame["std_error"] = pd.Series(uncertainty["standard_error"], dtype=float)
+            frame["rel_std_error_pct"] = pd.Series(uncertainty["relative_error_pct"], dtype=float)
+            frame["undetermined"] = frame.index.isin(uncertainty["undetermined"])
+        return frame
 
     def summary(self) -> dict[str, Any]:
         """``median_error_pct`` and ``worst_error_pct`` (absolute relative errors), the
@@ -108,21 +116,23 @@ class IdentifiedCoefficients:
         }
 
     def to_markdown(self) -> str:
-        """The paper's Tables III-V: reference and identified values (units of 1e-5), error."""
+        """The paper's Tables III-V: reference and identified values (units of 1e-5), error,
+        and the relative standard error (flagging undetermined coefficients) when attached."""
         frame = self.to_frame()
+        extra = _UNCERTAINTY_HEAD if "rel_std_error_pct" in frame else ("", "")
         blocks = []
         for equation in EQUATIONS:
             lines = [
                 f"**{_TITLES[equation]} (values in units of 1e-5)**",
                 "",
-                "| coefficient | reference | identified | error (%) |",
-                "|---|---:|---:|---:|",
+                "| coefficient | reference | identified | error (%) |" + extra[0],
+                "|---|---:|---:|---:|" + extra[1],
             ]
             for name, row in frame[frame["equation"] == equation].iterrows():
                 lines.append(
                     f"| {name} | {_fmt(row['reference'] / TABLE_UNIT, '.6g')} | "
                     f"{_fmt(row['identified'] / TABLE_UNIT, '.6g')} | "
-                    f"{_fmt(row['rel_error_pct'], '.3g')} |"
+                    f"{_fmt(row['rel_error_pct'], '.3g')} |" + _uncertainty_cells(row)
                 )
             blocks.append("\n".join(lines))
         return "\n\n".join(blocks) + "\n"
@@ -176,6 +186,18 @@ class IdentifiedCoefficients:
             diagnostics=document.get("diagnostics", {}),
             ship=document.get("ship", ""),
         )
+
+
+_UNCERTAINTY_HEAD = (" std. error (%) |", "---:|")
+"""Extra column (header, alignment) of the Markdown tables when an uncertainty is attached."""
+
+
+def _uncertainty_cells(row: pd.Series) -> str:
+    """The relative standard error cell of a table row; '' without uncertainty."""
+    if "rel_std_error_pct" not in row:
+        return ""
+    flag = " **undetermined**" if row["undetermined"] else ""
+    return f" {_fmt(row['rel_std_error_pct'], '.3g')}{flag} |"
 
 
 def _fmt(value: float, spec: str) -> str:

@@ -1,0 +1,89 @@
+"""``shipid identify --refine``: output-error refinement and uncertainty, with a progress bar."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from rich.progress import Progress
+
+from shipid.cli._app import console
+from shipid.errors import InputError
+from shipid.identification.refine import refine
+from shipid.identification.results import IdentifiedCoefficients
+from shipid.identification.uncertainty import attach, bootstrap, gauss_newton, with_bootstrap
+from shipid.ship import Ship
+from shipid.trial import Trial
+
+
+@dataclass(frozen=True)
+class RefineOptions:
+    """``--segment`` (s), ``--bootstrap`` (resamples), ``--seed`` and ``--n-jobs``."""
+
+    segment: float
+    n_bootstrap: int
+    seed: int
+    n_jobs: int
+
+    def check(self, n_trials: int) -> None:
+        """Raise :class:`InputError` on a bad option, before any work is done."""
+        if not (math.isfinite(self.segment) and self.segment > 0):
+            raise InputError(f"--segment must be a positive number of seconds, got {self.segment}")
+        if self.n_bootstrap < 0 or self.n_bootstrap == 1:
+            raise InputError(f"--bootstrap must be 0 or at least 2, got {self.n_bootstrap}")
+        if n_trials < 2:
+            raise InputError("--refine needs at least two trials (it is validated leave-one-out)")
+
+
+def refine_and_report(
+    start: IdentifiedCoefficients,
+    trials: list[Trial],
+    ship: Ship,
+    regress: Callable[[list[Trial]], IdentifiedCoefficients],
+    options: RefineOptions,
+    out: Path,
+) -> IdentifiedCoefficients:
+    """The refined estimate with its uncertainty attached, or the start if it was rejected.
+
+    A diverging refinement writes the regression estimate to ``out`` and stops with an
+    :class:`InputError` saying so.
+    """
+    options.check(len(trials))
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task("output-error refinement (leave one trial out)", total=None)
+        try:
+            refinement = refine(
+                start,
+                trials,
+                ship,
+                regress=regress,
+                segment=options.segment,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+            )
+        except InputError as error:
+            start.write_json(out)
+            raise InputError(f"{error}; the regression estimate was written to {out}") from None
+        if not refinement.accepted:
+            console.print(refinement.message)
+            return refinement.result
+        uncertainty = gauss_newton(refinement.fit)
+        if options.n_bootstrap:
+            bar.update(task, description=f"bootstrap over trials ({options.n_bootstrap})")
+            samples = bootstrap(
+                start.vector(),
+                trials,
+                ship,
+                n_resamples=options.n_bootstrap,
+                seed=options.seed,
+                segment=options.segment,
+                n_jobs=options.n_jobs,
+            )
+            uncertainty = with_bootstrap(uncertainty, samples)
+    console.print(refinement.message)
+    if uncertainty.undetermined:
+        console.print(
+            f"undetermined (standard error above 100 %): {', '.join(uncertainty.undetermined)}"
+        )
+    return attach(refinement.result, uncertainty)

@@ -1,0 +1,133 @@
+"""Output-error refinement on short clean trials: improvement, rejection, divergence, sameness."""
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from shipid.errors import InputError
+from shipid.identification import IdentifiedCoefficients
+from shipid.identification.refine import (
+    OutputErrorProblem,
+    estimate_noise,
+    fit_output_error,
+    make_segments,
+    refine,
+)
+from shipid.manoeuvres import Turning, ZigZag
+from shipid.noise import parse_noise
+from shipid.ship import load_ship
+from shipid.simulate import simulate
+from shipid.terms import COEFFICIENT_NAMES
+
+rad = math.radians
+SHORT = [ZigZag(rad(20), rad(20)), ZigZag(rad(10), rad(10), first="port"), Turning(rad(35))]
+
+
+@cache
+def short_trials(ship_name="mariner", **changes):
+    ship = load_ship(ship_name).with_coefficients(changes)
+    trials = simulate(ship, SHORT, duration=120, rate=2)
+    assert isinstance(trials, list)
+    return tuple(trials)
+
+
+def coefficients(ship, vector, method="perturbed"):
+    values = dict(zip(COEFFICIENT_NAMES, map(float, vector), strict=True))
+    return IdentifiedCoefficients(values, dict(ship.coefficients), method=method, ship=ship.name)
+
+
+def errors(vector, ship):
+    truth = ship.coefficient_vector()
+    return np.abs(vector - truth) / np.abs(truth)
+
+
+def perturbed(ship, size=0.01, seed=0):
+    rng = np.random.default_rng(seed)
+    return ship.coefficient_vector() * (1 + size * rng.standard_normal(len(COEFFICIENT_NAMES)))
+
+
+def test_refinement_recovers_the_truth_from_a_perturbed_start(mariner):
+    start = coefficients(mariner, perturbed(mariner))
+    refinement = refine(start, list(short_trials()), mariner, segment=60)
+    assert refinement.accepted, refinement.message
+    assert "kept" in refinement.message
+    refined = refinement.result.vector()
+    assert np.median(errors(start.vector(), mariner)) > 4e-3
+    assert np.max(errors(refined, mariner)) < 1e-6
+    assert refinement.result.method == "perturbed+output-error"
+    assert refinement.result.diagnostics["refinement"]["accepted"] is True
+
+
+def test_refinement_rejected_when_it_predicts_left_out_trials_worse(mariner):
+    """Two trials of the Mariner and one of a ship with a 30 % larger Nd: the exact Mariner
+    start predicts each left-out Mariner trial perfectly, a refit on the mixture does not."""
+    other = short_trials(Nd=1.3 * mariner.coefficients["Nd"])
+    trials = [*short_trials()[:2], other[2]]
+    start = coefficients(mariner, mariner.coefficient_vector(), method="truth")
+    refinement = refine(start, trials, mariner, segment=60, max_evaluations=6)
+    assert not refinement.accepted
+    assert "rejected" in refinement.message
+    np.testing.assert_array_equal(refinement.result.vector(), start.vector())
+    assert refinement.result.method == "truth"
+    assert refinement.result.diagnostics["refinement"]["accepted"] is False
+
+
+def test_divergence_names_trial_and_coefficients(mariner):
+    vector = mariner.coefficient_vector().copy()
+    vector[COEFFICIENT_NAMES.index("Xu")] = 5.0  # surge speed grows without bound
+    with pytest.raises(InputError, match=r"zigzag_20_20_starboard.*Xu") as caught:
+        refine(coefficients(mariner, vector), list(short_trials()[:2]), mariner, segment=60)
+    assert "diverged" in str(caught.value) or "blew up" in str(caught.value)
+
+
+def test_same_inputs_same_output_bit_for_bit(mariner):
+    problem = OutputErrorProblem(list(short_trials()[:2]), mariner, 60.0)
+    first = fit_output_error(perturbed(mariner, seed=1), problem, max_evaluations=4)
+    second = fit_output_error(perturbed(mariner, seed=1), problem, max_evaluations=4)
+    np.testing.assert_array_equal(first.coefficients, second.coefficients)
+    np.testing.assert_array_equal(first.jacobian, second.jacobian)
+    np.testing.assert_array_equal(first.residuals, second.residuals)
+
+
+def test_noise_estimate_matches_the_added_noise(mariner):
+    trial = short_trials()[0]
+    model = parse_noise("relative:0.01")
+    estimated = estimate_noise(model.apply(trial, seed=5))
+    for channel, sigma in model.white_sigma(trial).items():
+        assert estimated[channel] == pytest.approx(sigma, rel=0.25), channel
+
+
+def test_segments_cover_the_trial_and_restart_the_rudder(mariner):
+    trial = short_trials()[0]
+    segments = make_segments(trial, 0, mariner, 50.0)
+    assert [(s.start, s.stop) for s in segments] == [(0, 100), (100, 240)]
+    assert [s.boundary for s in segments] == [True, False]
+    # the second segment starts with the command active at t = 50 s
+    assert segments[1].rudder.command[0] == trial.delta_c[100]
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (
+            lambda ship, trials: refine(
+                coefficients(ship, ship.coefficient_vector()), trials[:1], ship
+            ),
+            "at least two trials",
+        ),
+        (lambda ship, trials: OutputErrorProblem(trials, ship, -1.0), "segment length"),
+        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, {"x": 1.0}), "lack"),
+        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, continuity=0.0), "continuity"),
+        (
+            lambda ship, trials: OutputErrorProblem(
+                [trials[0], simulate(ship, SHORT[0], duration=60, rate=4)], ship, 60.0
+            ),
+            "sample intervals",
+        ),
+    ],
+)
+def test_bad_input(mariner, call, message):
+    with pytest.raises(InputError, match=message):
+        call(mariner, list(short_trials()))

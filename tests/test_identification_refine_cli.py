@@ -1,0 +1,62 @@
+"""``shipid identify --refine``: refined coefficients with their uncertainty, or a clear refusal."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from shipid.cli import app
+from test_identification_refine import short_trials
+
+runner = CliRunner()
+
+
+def run(*args):
+    return runner.invoke(app, ["identify", *map(str, args)])
+
+
+@pytest.fixture(scope="module")
+def trial_files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("short_trials")
+    paths = []
+    for trial in short_trials():
+        path = folder / f"{trial.name}.csv"
+        trial.write(path)
+        paths.append(path)
+    return paths
+
+
+def test_refine_writes_refinement_and_uncertainty(trial_files, tmp_path):
+    out, table = tmp_path / "refined.json", tmp_path / "refined.md"
+    result = run(*trial_files, "--refine", "--segment", "60", "--out", out, "--table", table)
+    assert result.exit_code == 0, result.output
+    document = json.loads(out.read_text())
+    refinement = document["diagnostics"]["refinement"]
+    assert refinement["message"] in " ".join(result.output.split())
+    # clean data: the refit predicts every left-out trial better than the regression does
+    assert refinement["accepted"]
+    assert document["method"] == "svr+output-error"
+    assert "uncertainty" in document["diagnostics"]
+    assert "std. error (%)" in table.read_text()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (("--segment", "-5"), "--segment"),
+        (("--bootstrap", "-1"), "--bootstrap"),
+        (("--bootstrap", "1"), "--bootstrap"),
+    ],
+)
+def test_refine_bad_input_exits_2_without_output(trial_files, tmp_path, extra, message):
+    out = tmp_path / "refined.json"
+    result = run(*trial_files, "--refine", *extra, "--out", out)
+    assert result.exit_code == 2
+    assert message in " ".join(result.output.split())
+    assert not out.exists()
+
+
+def test_refine_needs_two_trials(trial_files, tmp_path):
+    result = run(trial_files[0], "--refine", "--out", tmp_path / "c.json")
+    assert result.exit_code == 2
+    assert "at least two trials" in " ".join(result.output.split())
