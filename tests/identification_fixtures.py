@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from functools import cache
+from pathlib import Path
 
 from shipid.identification import RegressionProblem, build_problem
 from shipid.manoeuvres import paper_training_set
@@ -27,3 +29,13 @@ def training_trials() -> tuple[Trial, ...]:
 @cache
 def training_problem(derivative: str = "central4") -> RegressionProblem:
     return build_problem(training_trials(), mariner(), derivative)
+
+
+def write_trials(folder: Path, trials: Iterable[Trial]) -> list[Path]:
+    """Write trials as ``<name>.csv`` into ``folder``; their paths, in order."""
+    paths = []
+    for trial in trials:
+        path = folder / f"{trial.name}.csv"
+        trial.write(path)
+        paths.append(path)
+    return paths

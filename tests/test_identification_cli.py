@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from identification_fixtures import training_trials
+from identification_fixtures import training_trials, write_trials
 from shipid.cli import app
 from shipid.ship import load_coefficients
 from shipid.terms import COEFFICIENT_NAMES
@@ -26,13 +26,7 @@ def said(result):
 
 @pytest.fixture(scope="module")
 def trial_files(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("trials")
-    paths = []
-    for trial in training_trials():
-        path = folder / f"{trial.name}.csv"
-        trial.write(path)
-        paths.append(path)
-    return paths
+    return write_trials(tmp_path_factory.mktemp("trials"), training_trials())
 
 
 def test_identify_writes_coefficients_and_table(trial_files, tmp_path):

@@ -5,6 +5,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
+from identification_fixtures import write_trials
 from shipid.cli import app
 from test_identification_refine import short_trials
 
@@ -17,13 +18,7 @@ def run(*args):
 
 @pytest.fixture(scope="module")
 def trial_files(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("short_trials")
-    paths = []
-    for trial in short_trials():
-        path = folder / f"{trial.name}.csv"
-        trial.write(path)
-        paths.append(path)
-    return paths
+    return write_trials(tmp_path_factory.mktemp("short_trials"), short_trials())
 
 
 def test_refine_writes_refinement_and_uncertainty(trial_files, tmp_path):

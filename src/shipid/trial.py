@@ -83,19 +83,7 @@ class Trial:
             data = np.column_stack([np.asarray(columns[c], dtype=float) for c in COLUMNS])
         except (ValueError, TypeError) as err:
             raise InputError(f"{source}: non-numeric values ({err})") from None
-        for j, column in enumerate(COLUMNS):
-            bad = np.flatnonzero(~np.isfinite(data[:, j]))
-            if bad.size:
-                raise InputError(
-                    f"{source}: column {column!r} has {bad.size} NaN or infinite value(s), "
-                    f"first at row {bad[0]}"
-                )
-        if len(data) < 2:
-            raise InputError(f"{source}: a trial needs at least two samples, got {len(data)}")
-        steps = np.diff(data[:, 0])
-        if np.any(steps <= 0):
-            row = int(np.flatnonzero(steps <= 0)[0]) + 1
-            raise InputError(f"{source}: column 't' is not strictly increasing at row {row}")
+        check_trial_data(data, source)
         return cls(data, name=name)
 
     def to_dataframe(self) -> pd.DataFrame:
@@ -163,3 +151,27 @@ def _read_table(path: Path, reader: Callable[[Path], pd.DataFrame]) -> pd.DataFr
         return reader(path)
     except Exception as err:  # pandas/pyarrow raise many types for unreadable files
         raise InputError(f"{path}: cannot be read as a trial table ({err})") from None
+
+
+def check_trial_data(data: NDArray[np.float64], source: str) -> None:
+    """Reject trial data (shape (n, 10), :data:`COLUMNS`) that no trial may hold.
+
+    Raises
+    ------
+    InputError
+        On NaN or infinite values (naming ``source``, the column, the count and the first
+        bad row), fewer than two samples, or time not strictly increasing (naming the row).
+    """
+    for j, column in enumerate(COLUMNS):
+        bad = np.flatnonzero(~np.isfinite(data[:, j]))
+        if bad.size:
+            raise InputError(
+                f"{source}: column {column!r} has {bad.size} NaN or infinite value(s), "
+                f"first at row {bad[0]}"
+            )
+    if len(data) < 2:
+        raise InputError(f"{source}: a trial needs at least two samples, got {len(data)}")
+    steps = np.diff(data[:, 0])
+    if np.any(steps <= 0):
+        row = int(np.flatnonzero(steps <= 0)[0]) + 1
+        raise InputError(f"{source}: column 't' is not strictly increasing at row {row}")

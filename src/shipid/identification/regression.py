@@ -32,7 +32,7 @@ from shipid.errors import InputError
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS, terms_of
-from shipid.trial import COLUMNS, Trial
+from shipid.trial import Trial, check_trial_data
 
 SAMPLING_TOLERANCE = 1e-6
 """Largest relative deviation of a time step from the trial's median step."""
@@ -225,23 +225,13 @@ def _time_step(trial: Trial) -> float:
 
 
 def _check_trial(trial: Trial, label: str, min_samples: int) -> None:
-    data = trial.data
-    for j, column in enumerate(COLUMNS):
-        bad = np.flatnonzero(~np.isfinite(data[:, j]))
-        if bad.size:
-            raise InputError(
-                f"{label}: column {column!r} has {bad.size} NaN or infinite value(s), "
-                f"first at row {bad[0]}"
-            )
+    check_trial_data(trial.data, label)
     if len(trial) < min_samples:
         raise InputError(
             f"{label}: {len(trial)} samples, but the derivative estimator needs at least "
             f"{min_samples}"
         )
     steps = np.diff(trial.t)
-    if np.any(steps <= 0):
-        row = int(np.flatnonzero(steps <= 0)[0]) + 1
-        raise InputError(f"{label}: column 't' is not strictly increasing at row {row}")
     median = float(np.median(steps))
     deviation = np.abs(steps - median) / median
     if deviation.max() > SAMPLING_TOLERANCE:
