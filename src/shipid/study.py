@@ -56,15 +56,22 @@ from shipid.terms import EQUATIONS
 from shipid.trial import Trial
 from shipid.validation import Validation, validate
 
-PostStep = Callable[[IdentifiedCoefficients, Sequence[Trial], Ship], IdentifiedCoefficients]
-"""A step after the regression: (estimate, noisy training trials, ship) -> new estimate."""
+Regression = Callable[[list[Trial]], IdentifiedCoefficients]
+"""A method's own regression, rerun on a subset of the trials."""
+
+PostStep = Callable[
+    [IdentifiedCoefficients, Sequence[Trial], Ship, Regression], IdentifiedCoefficients
+]
+"""A step after the regression: (estimate, noisy training trials, ship, the regression that
+produced the estimate) -> new estimate."""
 
 
 def _refine_step(
-    estimate: IdentifiedCoefficients, trials: Sequence[Trial], ship: Ship
+    estimate: IdentifiedCoefficients, trials: Sequence[Trial], ship: Ship, regress: Regression
 ) -> IdentifiedCoefficients:
-    """Output-error refinement, kept only if it predicts left-out trials better."""
-    return refine(estimate, trials, ship).result
+    """Output-error refinement, kept only if it predicts left-out trials better than the
+    regression rerun without them."""
+    return refine(estimate, trials, ship, regress=regress).result
 
 
 POST_STEPS: dict[str, PostStep] = {"refine": _refine_step}
@@ -278,14 +285,17 @@ def _run_cell(
     for spec in specs:
         if spec.derivative not in problems:
             problems[spec.derivative] = build_problem(noisy, ship, spec.derivative)
-        result = fit_problem(
-            problems[spec.derivative],
-            ship,
-            spec.estimator,
-            remedy=parse_remedy(spec.remedy, seed=seed),
-        )
+        remedy = parse_remedy(spec.remedy, seed=seed)
+        result = fit_problem(problems[spec.derivative], ship, spec.estimator, remedy=remedy)
+
+        def regress(
+            trials: list[Trial], spec: MethodSpec = spec, remedy: Any = remedy
+        ) -> IdentifiedCoefficients:
+            problem = build_problem(trials, ship, spec.derivative)
+            return fit_problem(problem, ship, spec.estimator, remedy=remedy)
+
         for step in spec.steps:
-            result = steps[step](result, noisy, ship)
+            result = steps[step](result, noisy, ship, regress)
         rows.append(
             {
                 "level": level,
