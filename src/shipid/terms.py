@@ -20,9 +20,6 @@ import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-from numpy.typing import NDArray
-
 EQUATIONS: tuple[str, str, str] = ("X", "Y", "N")
 """Surge force, sway force and yaw moment, in that order."""
 
@@ -112,16 +109,6 @@ def terms_of(equation: str) -> tuple[Term, ...]:
     if equation not in EQUATIONS:
         raise ValueError(f"unknown equation {equation!r}; expected one of {EQUATIONS}")
     return tuple(term for term in TERMS if term.equation == equation)
-
-
-def powers_table() -> NDArray[np.int64]:
-    """Exponents of (u', v', r', delta) for every term, shape (40, 4), in :data:`TERMS` order."""
-    return np.array([term.powers for term in TERMS], dtype=np.int64)
-
-
-def equation_index() -> NDArray[np.int64]:
-    """Equation of every term as 0 (X), 1 (Y) or 2 (N), shape (40,)."""
-    return np.array([EQUATIONS.index(term.equation) for term in TERMS], dtype=np.int64)
 
 
 _POLYNOMIAL_ARGUMENTS = ("up", "vp", "rp", "delta")
