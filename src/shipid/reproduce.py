@@ -118,21 +118,16 @@ def _training_figures(
     folder: Path, ship: Ship, training: list[Manoeuvre], compared: dict[str, list[Validation]]
 ) -> list[tuple[str, str]]:
     """fig1-3 (the zig-zags, as the paper) and fig4 (the turn): PMM against each pipeline."""
-    order = [m.label for m in training]
-    names = {
-        "zigzag_10_10_starboard": "fig1",
-        "zigzag_15_15_starboard": "fig2",
-        "zigzag_20_20_starboard": "fig3",
-        "turning_35_starboard": "fig4",
-    }
+    zigzags = [m.label for m in training if isinstance(m, ZigZag)]
+    turns = [m.label for m in training if isinstance(m, Turning)]
     figures = []
-    for label in order:
+    for number, label in enumerate(zigzags + turns, start=1):
         runs = {
             name: next(v for v in results if v.name == label) for name, results in compared.items()
         }
         trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
         labels = ["PMM (true)", *runs]
-        stem = names[label]
+        stem = f"fig{number}"
         _save_both(
             trial_figure(trials, labels, title=f"{ship.name}: {label}", ship_length=ship.L),
             folder / stem,

@@ -67,12 +67,14 @@ class Document:
 
 
 def markdown_table(frame: pd.DataFrame, floatfmt: str = ".4g") -> str:
-    """Markdown for a DataFrame: numeric columns formatted with ``floatfmt``, text as written."""
+    """Markdown for a DataFrame: numeric columns formatted with ``floatfmt``, text as written;
+    the first column aligned left, the others right."""
     cells = frame.copy()
     for column in cells.columns:
         if pd.api.types.is_float_dtype(cells[column]):
             cells[column] = [format(v, floatfmt) for v in cells[column]]
-    return cells.astype(str).to_markdown(index=False, disable_numparse=True)
+    alignment = ["left"] + ["right"] * (len(cells.columns) - 1)
+    return cells.astype(str).to_markdown(index=False, disable_numparse=True, colalign=alignment)
 
 
 def _data_uri(path: Path) -> str:
