@@ -232,7 +232,7 @@ def _simulate_batch(
             "initial states cannot be paired"
         )
     manoeuvres = manoeuvres * (size // len(manoeuvres))
-    sets = np.ascontiguousarray(np.broadcast_to(sets, (size, sets.shape[1])))
+    sets = np.array(np.broadcast_to(sets, (size, sets.shape[1])), order="C")  # one kernel type
     n_samples = math.floor(duration * rate - 1e-9) + 1
     interval = 1.0 / rate
     stride = max(1, math.ceil(interval / max_step - 1e-9))
@@ -242,7 +242,7 @@ def _simulate_batch(
     enc = _encode(manoeuvres, starboard)
     out = np.empty((size, n_samples, _N_OUTPUT))
     integrate_batch(
-        np.ascontiguousarray(np.broadcast_to(starts, (size, N_STATES))),
+        np.array(np.broadcast_to(starts, (size, N_STATES)), order="C"),
         sets,
         ship_parameters(ship),
         enc.kind,
