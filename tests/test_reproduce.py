@@ -71,3 +71,11 @@ def test_existing_folder_needs_force_and_failures_keep_it(tmp_path, monkeypatch)
         reproduce(out, force=True, settings=QUICK)
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
     assert (out / "keep.txt").read_text() == "mine"
+
+
+def test_output_path_that_is_a_file_is_refused(tmp_path):
+    target = tmp_path / "results"
+    target.write_text("mine")
+    with pytest.raises(InputError, match="is a file"):
+        reproduce(target, force=True, settings=QUICK)
+    assert target.read_text() == "mine"

@@ -54,6 +54,8 @@ def staged_directory(path: str | Path, force: bool) -> Iterator[Path]:
     path = Path(path)
     if path.exists() and not force:
         raise InputError(f"output folder {str(path)!r} exists; use --force to overwrite it")
+    if path.exists() and not path.is_dir():
+        raise InputError(f"output folder {str(path)!r} is a file, not a folder")
     path.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
     try:
