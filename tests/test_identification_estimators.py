@@ -1,6 +1,5 @@
 """Regressors: scikit-learn contract, exactness of the SVR solver, agreement with references."""
 
-
 import numpy as np
 import pytest
 from scipy.optimize import linprog

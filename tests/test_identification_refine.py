@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from shipid.errors import InputError
-from shipid.identification import IdentifiedCoefficients
+from shipid.identification import IdentifiedCoefficients, Structured
 from shipid.identification.refine import (
     OutputErrorProblem,
     estimate_noise,
@@ -131,3 +131,19 @@ def test_segments_cover_the_trial_and_restart_the_rudder(mariner):
 def test_bad_input(mariner, call, message):
     with pytest.raises(InputError, match=message):
         call(mariner, list(short_trials()))
+
+
+def test_a_structured_basis_keeps_the_ties_and_reaches_the_truth(mariner):
+    structured = Structured()
+    basis = structured.basis()
+    free = np.linalg.lstsq(basis, mariner.coefficient_vector(), rcond=None)[0]
+    rng = np.random.default_rng(3)
+    start = basis @ (free * (1 + 0.01 * rng.standard_normal(len(free))))
+    problem = OutputErrorProblem(list(short_trials()), mariner, 60.0)
+    fit = fit_output_error(start, problem, basis=basis, max_evaluations=20)
+    values = dict(zip(COEFFICIENT_NAMES, fit.coefficients, strict=True))
+    for tie in structured.ties:
+        assert values[tie.name] == pytest.approx(tie.factor * values[tie.other], rel=1e-12)
+    assert fit.jacobian.shape[1] == basis.shape[1] + 6 * problem.n_segments
+    assert np.median(errors(start, mariner)) > 4e-3
+    assert np.max(errors(fit.coefficients, mariner)) < 1e-6

@@ -7,6 +7,7 @@ from typer.testing import CliRunner
 
 from identification_fixtures import write_trials
 from shipid.cli import app
+from shipid.identification.remedies import MARINER_PMM_TIES
 from test_identification_refine import short_trials
 
 runner = CliRunner()
@@ -55,3 +56,14 @@ def test_refine_needs_two_trials(trial_files, tmp_path):
     result = run(trial_files[0], "--refine", "--out", tmp_path / "c.json")
     assert result.exit_code == 2
     assert "at least two trials" in " ".join(result.output.split())
+
+
+def test_refining_a_structured_estimate_keeps_its_ties(trial_files, tmp_path):
+    out = tmp_path / "structured.json"
+    result = run(*trial_files, "--remedy", "structured", "--refine", "--out", out)
+    assert result.exit_code == 0, result.output
+    document = json.loads(out.read_text())
+    assert document["diagnostics"]["refinement"]["accepted"]
+    values = document["coefficients"]
+    for tie in MARINER_PMM_TIES:
+        assert values[tie.name] == pytest.approx(tie.factor * values[tie.other], rel=1e-12)

@@ -17,9 +17,10 @@ from shipid.identification import (
     fit_problem,
     identify,
     parse_remedy,
+    refinement_basis,
 )
 from shipid.identification.remedies import MARINER_PMM_TIES, parse_ties
-from shipid.terms import EQUATIONS
+from shipid.terms import COEFFICIENT_NAMES, EQUATIONS
 
 
 def test_noise_injection_perturbs_varying_columns_by_the_level_and_is_seeded():
@@ -86,6 +87,19 @@ def test_structured_folds_tied_columns_and_sets_tied_coefficients_exactly():
     assert set(expand({n: 1.0 for eq in EQUATIONS for n in reduced.column_names[eq]})) == set(
         result.values
     )
+
+
+def test_basis_maps_free_coefficients_onto_all_forty_with_the_ties():
+    structured = Structured(parse_ties("Yvu=Yv,Yud=2*Yd"))
+    basis = structured.basis()
+    assert basis.shape == (40, 38)
+    values = dict(zip(COEFFICIENT_NAMES, basis @ np.arange(1.0, 39.0), strict=True))
+    assert values["Yvu"] == values["Yv"] and values["Yud"] == 2 * values["Yd"]
+    untied = [n for n in COEFFICIENT_NAMES if n not in ("Yvu", "Yud")]
+    assert [values[n] for n in untied] == list(np.arange(1.0, 39.0))
+    assert refinement_basis(None) is None
+    assert refinement_basis(NoiseInjection()) is None
+    np.testing.assert_array_equal(refinement_basis(structured), basis)
 
 
 def test_preset_ties_hold_exactly_for_the_mariner():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from shipid.errors import InputError
-from shipid.identification import IdentifiedCoefficients
+from shipid.identification import IdentifiedCoefficients, Structured
 from shipid.identification.refine import OutputErrorProblem, fit_output_error
 from shipid.identification.uncertainty import (
     Uncertainty,
@@ -120,3 +120,19 @@ def test_bootstrap_bad_input(options, message):
     trials, _ = noisy_fit()
     with pytest.raises(InputError, match=message):
         bootstrap(ship.coefficient_vector(), trials, ship, **options)
+
+
+def test_a_tied_coefficient_inherits_its_partners_error():
+    trials, _ = noisy_fit()
+    ship = load_ship("mariner")
+    structured = Structured()
+    problem = OutputErrorProblem(trials, ship, 60.0)
+    fit = fit_output_error(ship.coefficient_vector(), problem, basis=structured.basis())
+    result = gauss_newton(fit)
+    index = {name: i for i, name in enumerate(COEFFICIENT_NAMES)}
+    for tie in structured.ties:
+        i, j = index[tie.name], index[tie.other]
+        assert result.standard_error[i] == pytest.approx(
+            abs(tie.factor) * result.standard_error[j], rel=1e-9
+        )
+        assert result.correlation[i, j] == pytest.approx(np.sign(tie.factor), abs=1e-9)

@@ -54,7 +54,7 @@ def test_post_steps_run_after_the_regression(monkeypatch):
     with pytest.raises(InputError, match="bogus"):
         parse_method("svr:spline+bogus")
 
-    def oracle(result, trials, ship, regress):  # stands in for refine: the true coefficients
+    def oracle(result, trials, ship, regress, remedy):  # stands in for refine: the truth
         return IdentifiedCoefficients(values=dict(ship.coefficients), reference=result.reference)
 
     monkeypatch.setitem(POST_STEPS, "refine", oracle)

@@ -13,7 +13,8 @@ an estimator of :data:`~shipid.identification.fit.METHODS`, a derivative method 
 (:func:`~shipid.identification.remedies.parse_remedy`; the CLI separates methods by commas, so
 custom ties are for the Python API) and post-regression steps by name from :data:`POST_STEPS`,
 applied in order to the regression estimate: ``+refine`` runs the output-error refinement
-(:func:`shipid.identification.refine.refine`, about a minute per run on the training set).
+(:func:`shipid.identification.refine.refine`, 10-30 s per run on the training set), which
+keeps the ties of a ``structured`` remedy.
 
 Seeds: trial ``i`` of seed ``s`` is perturbed with the seed drawn from
 ``numpy.random.SeedSequence([s, i])``, the same at every level (common random numbers: the
@@ -45,6 +46,7 @@ from shipid.identification import (
     build_problem,
     fit_problem,
     parse_remedy,
+    refinement_basis,
 )
 from shipid.identification.refine import refine
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
@@ -60,18 +62,23 @@ Regression = Callable[[list[Trial]], IdentifiedCoefficients]
 """A method's own regression, rerun on a subset of the trials."""
 
 PostStep = Callable[
-    [IdentifiedCoefficients, Sequence[Trial], Ship, Regression], IdentifiedCoefficients
+    [IdentifiedCoefficients, Sequence[Trial], Ship, Regression, Any], IdentifiedCoefficients
 ]
 """A step after the regression: (estimate, noisy training trials, ship, the regression that
-produced the estimate) -> new estimate."""
+produced the estimate, the method's remedy or None) -> new estimate."""
 
 
 def _refine_step(
-    estimate: IdentifiedCoefficients, trials: Sequence[Trial], ship: Ship, regress: Regression
+    estimate: IdentifiedCoefficients,
+    trials: Sequence[Trial],
+    ship: Ship,
+    regress: Regression,
+    remedy: Any,
 ) -> IdentifiedCoefficients:
     """Output-error refinement, kept only if it predicts left-out trials better than the
-    regression rerun without them."""
-    return refine(estimate, trials, ship, regress=regress).result
+    regression rerun without them; a structured remedy's ties are kept."""
+    basis = refinement_basis(remedy)
+    return refine(estimate, trials, ship, regress=regress, basis=basis).result
 
 
 POST_STEPS: dict[str, PostStep] = {"refine": _refine_step}
@@ -266,6 +273,44 @@ def run_noise_study(
     return StudyResult(runs=runs, summary=summarise(runs))
 
 
+def run_method(
+    spec: MethodSpec,
+    trials: Sequence[Trial],
+    ship: Ship,
+    seed: int = 0,
+    problem: RegressionProblem | None = None,
+    steps: Mapping[str, PostStep] = POST_STEPS,
+) -> IdentifiedCoefficients:
+    """Identify the coefficients from ``trials`` with one method: regression, then its steps.
+
+    Parameters
+    ----------
+    spec : MethodSpec
+    trials : sequence of Trial
+    ship : Ship
+        Masses, rudder, and the reference for the errors.
+    seed : int
+        Seed of a noise-injection remedy.
+    problem : RegressionProblem, optional
+        The regression problem of ``trials`` with ``spec.derivative``, if already built.
+    steps : mapping
+        The post-step registry (:data:`POST_STEPS`).
+    """
+    remedy = parse_remedy(spec.remedy, seed=seed)
+
+    def regress(subset: list[Trial]) -> IdentifiedCoefficients:
+        return fit_problem(
+            build_problem(subset, ship, spec.derivative), ship, spec.estimator, remedy=remedy
+        )
+
+    if problem is None:
+        problem = build_problem(list(trials), ship, spec.derivative)
+    result = fit_problem(problem, ship, spec.estimator, remedy=remedy)
+    for step in spec.steps:
+        result = steps[step](result, trials, ship, regress, remedy)
+    return result
+
+
 def _run_cell(
     ship: Ship,
     clean: Sequence[Trial],
@@ -285,17 +330,7 @@ def _run_cell(
     for spec in specs:
         if spec.derivative not in problems:
             problems[spec.derivative] = build_problem(noisy, ship, spec.derivative)
-        remedy = parse_remedy(spec.remedy, seed=seed)
-        result = fit_problem(problems[spec.derivative], ship, spec.estimator, remedy=remedy)
-
-        def regress(
-            trials: list[Trial], spec: MethodSpec = spec, remedy: Any = remedy
-        ) -> IdentifiedCoefficients:
-            problem = build_problem(trials, ship, spec.derivative)
-            return fit_problem(problem, ship, spec.estimator, remedy=remedy)
-
-        for step in spec.steps:
-            result = steps[step](result, noisy, ship, regress)
+        result = run_method(spec, noisy, ship, seed, problems[spec.derivative], steps)
         rows.append(
             {
                 "level": level,

@@ -21,6 +21,7 @@ from shipid.identification import (
     derivative_estimator,
     fit_problem,
     parse_remedy,
+    refinement_basis,
     search_hyperparameters,
 )
 from shipid.identification.fit import SVR_METHODS, check_settings
@@ -150,6 +151,7 @@ def identify_command(
             ),
             refine_options,
             out,
+            basis=refinement_basis(chosen_remedy),
         )
     result.write_json(out)
     if table is not None:

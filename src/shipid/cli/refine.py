@@ -7,6 +7,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+from numpy.typing import NDArray
 from rich.progress import Progress
 
 from shipid.cli._app import console
@@ -44,8 +46,11 @@ def refine_and_report(
     regress: Callable[[list[Trial]], IdentifiedCoefficients],
     options: RefineOptions,
     out: Path,
+    basis: NDArray[np.float64] | None = None,
 ) -> IdentifiedCoefficients:
     """The refined estimate with its uncertainty attached, or the start if it was rejected.
+
+    ``basis`` (40, p): refine only ``basis @ z`` (the structured remedy's ties), else all 40.
 
     A diverging refinement writes the regression estimate to ``out`` and stops with an
     :class:`InputError` saying so.
@@ -59,6 +64,7 @@ def refine_and_report(
                 trials,
                 ship,
                 regress=regress,
+                basis=basis,
                 segment=options.segment,
                 progress=lambda done, total: bar.update(task, completed=done, total=total),
             )
@@ -79,6 +85,7 @@ def refine_and_report(
                 seed=options.seed,
                 segment=options.segment,
                 n_jobs=options.n_jobs,
+                basis=basis,
             )
             uncertainty = with_bootstrap(uncertainty, samples)
     console.print(refinement.message)

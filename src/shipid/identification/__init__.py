@@ -39,6 +39,7 @@ from shipid.identification.remedies import (
     Structured,
     Tie,
     parse_remedy,
+    refinement_basis,
 )
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.identification.search import (
@@ -84,6 +85,7 @@ __all__ = [
     "identify",
     "make_estimator",
     "parse_remedy",
+    "refinement_basis",
     "search_hyperparameters",
     "solve_svr",
     "standardise",

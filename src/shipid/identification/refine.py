@@ -21,9 +21,12 @@ Design
   (:func:`estimate_noise`).
 * **Optimiser.** :func:`scipy.optimize.least_squares`, trust region reflective, ``x_scale`` the
   coefficient magnitudes and the channel noise levels.  The Jacobian is by central differences,
-  all perturbations in one batched :func:`shipid.simulate.simulate` call: 80 coefficient sets
-  over every segment, and 12 state perturbations (each segment's state only moves its own
-  segment, so one perturbation of a channel serves all segments at once).
+  all perturbations in one batched :func:`shipid.simulate.simulate` call: two coefficient
+  sets per free parameter over every segment, and 12 state perturbations (each segment's
+  state only moves its own segment, so one perturbation of a channel serves all segments).
+* **Ties.** With a structured parameter vector (``basis``, from
+  :meth:`~shipid.identification.remedies.Structured.basis`) the fit moves only the free
+  coefficients and keeps every tie, so refining a structured estimate does not undo it.
 * **Acceptance.** The refined estimate is kept only if it predicts trials it was not fitted on
   better than its start: leave-one-trial-out, each trial's held-out cost (the best weighted
   mismatch over its segment initial states with the coefficients fixed) is compared, summed,
@@ -93,12 +96,15 @@ class OutputErrorFit:
     Attributes
     ----------
     coefficients : ndarray, shape (40,)
+    basis : ndarray, shape (40, p)
+        The fitted coefficients are ``basis @ z`` for ``p`` free parameters ``z`` (the
+        identity unless coefficients are tied, see :func:`fit_output_error`).
     states : ndarray, shape (n_segments, 6)
         Fitted segment initial states ``[du, v, r, x, y, psi]`` (SI units).
     residuals : ndarray, shape (m,)
         Weighted residuals at the solution (dimensionless).
-    jacobian : ndarray, shape (m, 40 + 6 n_segments)
-        d residuals / d ``[coefficients, states]`` at the solution.
+    jacobian : ndarray, shape (m, p + 6 n_segments)
+        d residuals / d ``[z, states]`` at the solution.
     cost : float
         Half the sum of squared residuals.
     n_evaluations : int
@@ -108,6 +114,7 @@ class OutputErrorFit:
     """
 
     coefficients: NDArray[np.float64]
+    basis: NDArray[np.float64]
     states: NDArray[np.float64]
     residuals: NDArray[np.float64]
     jacobian: NDArray[np.float64]
@@ -367,17 +374,22 @@ def _channel_data(trial: Trial) -> NDArray[np.float64]:
 
 class _Objective:
     """Residuals and Jacobian of an :class:`OutputErrorProblem` in the unknowns
-    ``[free coefficients, states]``; coefficients not free stay at ``base``."""
+    ``[z, states]``, the coefficients being ``basis @ z``; without a basis the coefficients
+    stay at ``base`` and only the states are unknown."""
 
     def __init__(
-        self, problem: OutputErrorProblem, base: NDArray[np.float64], free_coefficients: bool
+        self,
+        problem: OutputErrorProblem,
+        base: NDArray[np.float64],
+        basis: NDArray[np.float64] | None,
     ) -> None:
         self.problem = problem
         self.base = base
-        self.n_coef = len(base) if free_coefficients else 0
+        self.basis = basis
+        self.n_coef = 0 if basis is None else basis.shape[1]
 
     def split(self, theta: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-        coefficients = theta[: self.n_coef] if self.n_coef else self.base
+        coefficients = self.base if self.basis is None else self.basis @ theta[: self.n_coef]
         states = theta[self.n_coef :].reshape(self.problem.n_segments, _N_FREE_STATES)
         return coefficients, states
 
@@ -399,10 +411,9 @@ class _Objective:
                 moved[:, i] += sign * state_step[:, i]
                 state_sets.append(moved)
         for i in range(self.n_coef):
+            assert self.basis is not None
             for sign in (1.0, -1.0):
-                moved = coefficients.copy()
-                moved[i] += sign * step[i]
-                coef_sets.append(moved)
+                coef_sets.append(coefficients + sign * step[i] * self.basis[:, i])
                 state_sets.append(states)
         simulated = self.problem.simulate_sets(np.array(coef_sets), np.array(state_sets))
         return self._assemble(simulated, states, step, state_step)
@@ -457,6 +468,7 @@ def fit_output_error(
     problem: OutputErrorProblem,
     *,
     free_coefficients: bool = True,
+    basis: NDArray[np.float64] | None = None,
     max_evaluations: int = 60,
 ) -> OutputErrorFit:
     """Least-squares output-error fit of the coefficients (and segment states) from ``start``.
@@ -468,6 +480,10 @@ def fit_output_error(
     problem : OutputErrorProblem
     free_coefficients : bool
         False fits the segment initial states only (held-out scoring).
+    basis : ndarray, shape (40, p), optional
+        Fit coefficients of the form ``basis @ z`` only (tied coefficients, e.g.
+        :meth:`shipid.identification.remedies.Structured.basis`), starting from the
+        least-squares projection of ``start``; default all 40 free.
     max_evaluations : int
         Largest number of residual evaluations.
 
@@ -477,10 +493,15 @@ def fit_output_error(
         If a simulation diverges; the message names the segment's trial and the coefficients
         that moved most from ``start``.
     """
-    objective = _Objective(problem, np.asarray(start, float), free_coefficients)
-    coef_scale = np.maximum(np.abs(start), _COEFFICIENT_FLOOR)[: objective.n_coef]
+    start = np.asarray(start, float)
+    if basis is None:
+        basis = np.eye(len(start))
+    basis = np.asarray(basis, float) if free_coefficients else None
+    objective = _Objective(problem, start, basis)
+    z0 = np.empty(0) if basis is None else np.linalg.lstsq(basis, start, rcond=None)[0]
+    coef_scale = np.maximum(np.abs(z0), _COEFFICIENT_FLOOR)
     scale = np.concatenate([coef_scale, problem.state_scale().ravel()])
-    theta0 = np.concatenate([objective.base[: objective.n_coef], problem.measured_states().ravel()])
+    theta0 = np.concatenate([z0, problem.measured_states().ravel()])
     current = [theta0]
 
     def residuals(theta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -498,6 +519,7 @@ def fit_output_error(
     coefficients, states = objective.split(found.x)
     return OutputErrorFit(
         coefficients=np.array(coefficients),
+        basis=np.eye(len(start), 0) if basis is None else basis,
         states=states,
         residuals=found.fun,
         jacobian=found.jac,
@@ -555,6 +577,7 @@ def refine(
     ship: Ship,
     *,
     regress: Callable[[list[Trial]], IdentifiedCoefficients] | None = None,
+    basis: NDArray[np.float64] | None = None,
     segment: float = 60.0,
     noise: Mapping[str, float] | None = None,
     continuity: float = 1e3,
@@ -575,6 +598,9 @@ def refine(
         The regression that produced ``start``, rerun without each held-out trial so that
         both sides of the comparison have not seen it.  Without it every fold starts from
         ``start`` itself, which has seen the held-out trial: a conservative check.
+    basis : ndarray, shape (40, p), optional
+        Refine only coefficients of the form ``basis @ z`` (see :func:`fit_output_error`):
+        pass the structured remedy's basis to keep its ties.
     segment : float
         Shooting segment length, s.
     noise : mapping of channel to sigma (SI units), optional
@@ -597,7 +623,7 @@ def refine(
 
     def fit(vector: NDArray[np.float64], used: list[Trial]) -> OutputErrorFit:
         problem = OutputErrorProblem(used, ship, segment, noise, continuity)
-        return fit_output_error(vector, problem, max_evaluations=max_evaluations)
+        return fit_output_error(vector, problem, basis=basis, max_evaluations=max_evaluations)
 
     def score(vector: NDArray[np.float64], trial: Trial) -> float:
         return held_out_cost(

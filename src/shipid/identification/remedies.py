@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.identification.regression import RegressionProblem
-from shipid.terms import EQUATIONS, TERMS
+from shipid.terms import COEFFICIENT_NAMES, EQUATIONS, TERMS
 
 Expand = Callable[[Mapping[str, float]], dict[str, float]]
 """Maps the coefficients fitted on a transformed problem to all 40 named coefficients."""
@@ -245,10 +245,33 @@ class Structured:
             expanded[tie.name] = tie.factor * values[tie.other]
         return expanded
 
+    def basis(self) -> NDArray[np.float64]:
+        """The map from the free coefficients to all 40, shape (40, n_free), term order.
+
+        Column ``k`` is the unit vector of the ``k``-th untied coefficient plus ``factor``
+        times the unit vector of every coefficient tied to it, so ``basis @ free`` satisfies
+        every tie (used by the output-error refinement to stay in the reduced space).
+        """
+        index = {name: i for i, name in enumerate(COEFFICIENT_NAMES)}
+        tied = {tie.name for tie in self.ties}
+        free = [name for name in COEFFICIENT_NAMES if name not in tied]
+        basis = np.zeros((len(COEFFICIENT_NAMES), len(free)))
+        for k, name in enumerate(free):
+            basis[index[name], k] = 1.0
+        for tie in self.ties:
+            basis[index[tie.name], free.index(tie.other)] = tie.factor
+        return basis
+
     def describe(self) -> str:
         if self.ties == MARINER_PMM_TIES:
             return "structured(mariner-pmm)"
         return "structured(" + ", ".join(map(_show, self.ties)) + ")"
+
+
+def refinement_basis(remedy: Remedy | None) -> NDArray[np.float64] | None:
+    """The coefficient basis an output-error refinement of ``remedy``'s estimate keeps:
+    :meth:`Structured.basis` for a structured remedy, else ``None`` (all 40 free)."""
+    return remedy.basis() if isinstance(remedy, Structured) else None
 
 
 def _show(tie: Tie) -> str:

@@ -4,9 +4,10 @@
   (:class:`~shipid.identification.refine.OutputErrorFit`): ``s^2 (J^T J)^-1`` with ``J`` the
   Jacobian of the weighted residuals in all unknowns (coefficients and segment states) and
   ``s^2 = |r|^2 / (m - p)`` the residual variance, so that a misjudged noise level rescales the
-  errors instead of faking precision.  The coefficient block gives standard errors and the
-  correlation matrix; the inverse is taken through the singular values of ``J``, so directions
-  the data do not determine show as huge errors rather than as a failure.
+  errors instead of faking precision.  The coefficient block (mapped through the fit's basis
+  when coefficients are tied, so a tied one inherits its partner's error) gives standard
+  errors and the correlation matrix; the inverse is taken through the singular values of
+  ``J``, so directions the data do not determine show as huge errors rather than as a failure.
 * **Bootstrap over trials**: the trials are resampled with replacement (seeded) and the fit is
   repeated from the same start, in parallel (joblib); percentile intervals of each coefficient.
 
@@ -110,8 +111,9 @@ def gauss_newton(fit: OutputErrorFit) -> Uncertainty:
     with threadpool_limits(limits=1, user_api="blas"):
         _, singular, vt = np.linalg.svd(jacobian, full_matrices=False)
     inverse = np.where(singular > singular[0] * 1e-14, 1.0 / singular, np.inf)
-    n = len(COEFFICIENT_NAMES)
-    block = vt[:, :n] * inverse[:, None]  # rows: singular directions, coefficient part
+    n_free = fit.basis.shape[1]
+    # rows: singular directions, mapped from the free parameters to all 40 coefficients
+    block = (vt[:, :n_free] @ fit.basis.T) * inverse[:, None]
     with np.errstate(invalid="ignore"):
         covariance = variance * (block.T @ block)
     standard_error = np.sqrt(np.diag(covariance))
@@ -130,6 +132,7 @@ def bootstrap(
     segment: float = 60.0,
     noise: Mapping[str, float] | None = None,
     n_jobs: int = 2,
+    basis: NDArray[np.float64] | None = None,
     max_evaluations: int = 60,
 ) -> NDArray[np.float64]:
     """Output-error refits on trials resampled with replacement, shape (n_resamples, 40).
@@ -144,7 +147,7 @@ def bootstrap(
         Number of resamples (>= 2).
     seed : int
         Seed of ``numpy.random.default_rng`` drawing the resamples.
-    segment, noise, max_evaluations
+    segment, noise, basis, max_evaluations
         As :func:`shipid.identification.refine.refine`.
     n_jobs : int
         joblib workers.
@@ -156,7 +159,9 @@ def bootstrap(
     rng = np.random.default_rng(seed)
     draws = [rng.integers(0, len(trials), len(trials)) for _ in range(n_resamples)]
     fits = Parallel(n_jobs=n_jobs)(
-        delayed(_refit)(start, [trials[i] for i in draw], ship, segment, noise, max_evaluations)
+        delayed(_refit)(
+            start, [trials[i] for i in draw], ship, segment, noise, basis, max_evaluations
+        )
         for draw in draws
     )
     return np.array(fits)
@@ -168,10 +173,12 @@ def _refit(
     ship: Ship,
     segment: float,
     noise: Mapping[str, float] | None,
+    basis: NDArray[np.float64] | None,
     max_evaluations: int,
 ) -> NDArray[np.float64]:
     problem = OutputErrorProblem(trials, ship, segment, noise)
-    return fit_output_error(start, problem, max_evaluations=max_evaluations).coefficients
+    fit = fit_output_error(start, problem, basis=basis, max_evaluations=max_evaluations)
+    return fit.coefficients
 
 
 def with_bootstrap(
