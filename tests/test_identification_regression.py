@@ -11,6 +11,9 @@ from identification_fixtures import mariner, training_problem, training_trials
 from shipid.dynamics import polynomial_forces, ship_parameters, state_derivative
 from shipid.errors import InputError
 from shipid.identification import DerivativeEstimate, LeastSquares, build_problem
+from shipid.manoeuvres import Turning, ZigZag
+from shipid.ship import load_ship
+from shipid.simulate import simulate
 from shipid.terms import EQUATIONS, terms_of
 from shipid.trial import COLUMNS, Trial
 
@@ -177,3 +180,16 @@ def test_ship_without_usable_masses_is_rejected():
     nan_mass = dataclasses.replace(ship, Iz=math.nan)
     with pytest.raises(InputError, match="not usable"):
         build_problem(training_trials()[0], nan_mass)
+
+
+def test_select_gives_the_problem_of_those_trials_alone():
+    ship = load_ship("mariner")
+    trials = simulate(ship, [ZigZag(0.2, 0.2), Turning(0.5), ZigZag(0.1, 0.1)], duration=60)
+    full = build_problem(trials, ship, "spline")
+    alone = build_problem([trials[2], trials[0]], ship, "spline")
+    chosen = full.select([2, 0])
+    assert chosen.trial_names == alone.trial_names
+    np.testing.assert_array_equal(chosen.trial_index, alone.trial_index)
+    for eq in alone.features:
+        np.testing.assert_array_equal(chosen.features[eq], alone.features[eq])
+        np.testing.assert_array_equal(chosen.targets[eq], alone.targets[eq])

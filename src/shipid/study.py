@@ -297,14 +297,15 @@ def run_method(
         The post-step registry (:data:`POST_STEPS`).
     """
     remedy = parse_remedy(spec.remedy, seed=seed)
-
-    def regress(subset: list[Trial]) -> IdentifiedCoefficients:
-        return fit_problem(
-            build_problem(subset, ship, spec.derivative), ship, spec.estimator, remedy=remedy
-        )
-
     if problem is None:
         problem = build_problem(list(trials), ship, spec.derivative)
+    position = {id(trial): i for i, trial in enumerate(trials)}
+
+    def regress(subset: list[Trial]) -> IdentifiedCoefficients:
+        """The same regression on some of the trials (their rows of ``problem``)."""
+        rows = problem.select([position[id(trial)] for trial in subset])
+        return fit_problem(rows, ship, spec.estimator, remedy=remedy)
+
     result = fit_problem(problem, ship, spec.estimator, remedy=remedy)
     for step in spec.steps:
         result = steps[step](result, trials, ship, regress, remedy)

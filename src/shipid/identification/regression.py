@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -99,6 +99,20 @@ class RegressionProblem:
     trial_index: NDArray[np.int64]
     trial_names: tuple[str, ...]
     derivative: str
+
+    def select(self, trials: Sequence[int]) -> RegressionProblem:
+        """The problem of some of its trials only (positions in :attr:`trial_names`), renumbered
+        in the order given: the rows of those trials, as :func:`build_problem` would build them
+        from those trials alone (every derivative estimator works trial by trial)."""
+        parts = [np.flatnonzero(self.trial_index == i) for i in trials]
+        rows = np.concatenate(parts)
+        return replace(
+            self,
+            features={eq: matrix[rows] for eq, matrix in self.features.items()},
+            targets={eq: target[rows] for eq, target in self.targets.items()},
+            trial_index=np.concatenate([np.full(len(p), k) for k, p in enumerate(parts)]),
+            trial_names=tuple(self.trial_names[i] for i in trials),
+        )
 
     @property
     def n_samples(self) -> int:
