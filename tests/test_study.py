@@ -10,7 +10,9 @@ from typer.testing import CliRunner
 from shipid.cli import app
 from shipid.errors import InputError
 from shipid.identification import IdentifiedCoefficients
+from shipid.identification.remedies import MARINER_PMM_TIES
 from shipid.manoeuvres import paper_training_set
+from shipid.noise import NoiseModel
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.study import (
@@ -21,7 +23,9 @@ from shipid.study import (
     check_seeds,
     major_coefficients,
     parse_method,
+    run_method,
     run_noise_study,
+    study_figure,
     write_study,
 )
 
@@ -87,6 +91,21 @@ def test_tiny_study_scores_every_method_and_noise_hurts(tiny):
     assert list(summary["n_seeds"]) == [2] * 4
 
 
+def test_results_are_kept_per_run_and_match_their_rows(tiny):
+    assert len(tiny.results) == len(tiny.runs)
+    for row in tiny.runs.itertuples():
+        result = tiny.results[(row.level, row.seed, row.method)]
+        assert result.summary()["median_error_pct"] == row.coef_median_pct
+    assert tiny.runs["undetermined"].isna().all()  # regressions carry no uncertainty
+
+
+def test_one_level_is_drawn_as_bars_and_several_as_lines(tiny):
+    one = study_figure(tiny.summary[tiny.summary["level"] == 0.01])
+    assert all(len(ax.patches) == len(METHODS) and not ax.lines for ax in one.axes)
+    several = study_figure(tiny.summary)
+    assert all(len(ax.lines) == len(METHODS) and not ax.patches for ax in several.axes)
+
+
 def test_study_is_deterministic_bit_for_bit(tiny, tmp_path):
     again = run_noise_study([0.0, 0.01], 2, METHODS, settings=TINY)  # and in one process
     pd.testing.assert_frame_equal(again.runs, tiny.runs, check_exact=True)
@@ -124,3 +143,17 @@ def test_major_coefficients_are_the_large_force_terms():
     major = major_coefficients(ship, clean)
     assert {"Xu", "Yv", "Yr", "Yd", "Nv", "Nr", "Nd"} <= set(major)
     assert not {"Yvdd", "Nvdd", "Y0", "N0"} & set(major)
+
+
+def test_a_kept_refinement_carries_its_uncertainty_and_keeps_structured_ties():
+    ship = load_ship("mariner")
+    clean = simulate(ship, paper_training_set(), duration=120)
+    noisy = [NoiseModel(relative=0.005).apply(t, seed=i) for i, t in enumerate(clean)]
+    result = run_method(parse_method("svr:spline+structured+refine"), noisy, ship)
+    assert result.diagnostics["refinement"]["accepted"], result.diagnostics["refinement"]
+    uncertainty = result.diagnostics["uncertainty"]
+    for tie in MARINER_PMM_TIES:
+        assert result.values[tie.name] == pytest.approx(tie.factor * result.values[tie.other])
+        assert uncertainty["relative_error_pct"][tie.name] == pytest.approx(
+            uncertainty["relative_error_pct"][tie.other]
+        )

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from shipid.errors import InputError
@@ -49,6 +50,7 @@ from shipid.identification import (
     refinement_basis,
 )
 from shipid.identification.refine import refine
+from shipid.identification.uncertainty import attach, gauss_newton
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.noise import NoiseModel
 from shipid.plotting import save_figure
@@ -76,9 +78,12 @@ def _refine_step(
     remedy: Any,
 ) -> IdentifiedCoefficients:
     """Output-error refinement, kept only if it predicts left-out trials better than the
-    regression rerun without them; a structured remedy's ties are kept."""
-    basis = refinement_basis(remedy)
-    return refine(estimate, trials, ship, regress=regress, basis=basis).result
+    regression rerun without them; a structured remedy's ties are kept.  A kept refinement
+    carries its Gauss-Newton uncertainty (and so its undetermined flags)."""
+    refinement = refine(estimate, trials, ship, regress=regress, basis=refinement_basis(remedy))
+    if not refinement.accepted:
+        return refinement.result
+    return attach(refinement.result, gauss_newton(refinement.fit))
 
 
 POST_STEPS: dict[str, PostStep] = {"refine": _refine_step}
@@ -171,10 +176,15 @@ class StudyResult:
         One row per (level, seed, method); columns in :func:`_score`.
     summary : DataFrame
         One row per (level, method): medians over seeds (see :func:`summarise`).
+    results : dict
+        The identified coefficients of every run, keyed ``(level, seed, method label)``.
     """
 
     runs: pd.DataFrame
     summary: pd.DataFrame = field(repr=False)
+    results: dict[tuple[float, int, str], IdentifiedCoefficients] = field(
+        default_factory=dict, repr=False
+    )
 
 
 def check_levels(levels: Iterable[float]) -> tuple[float, ...]:
@@ -269,8 +279,11 @@ def run_noise_study(
         delayed(_run_cell)(ship, clean, level, seed, specs, steps, major, settings)
         for level, seed in grid
     )
-    runs = pd.DataFrame([row for part in parts for row in part])
-    return StudyResult(runs=runs, summary=summarise(runs))
+    runs = pd.DataFrame([row for part in parts for row, _ in part])
+    results = {
+        (row["level"], row["seed"], row["method"]): result for part in parts for row, result in part
+    }
+    return StudyResult(runs=runs, summary=summarise(runs), results=results)
 
 
 def run_method(
@@ -321,9 +334,10 @@ def _run_cell(
     steps: Mapping[str, PostStep],
     major: Sequence[str],
     settings: StudySettings,
-) -> list[dict[str, Any]]:
-    """All methods on one noisy copy of the training set (``steps``: the specs' post-steps,
-    resolved in the parent process so that workers need no registry)."""
+) -> list[tuple[dict[str, Any], IdentifiedCoefficients]]:
+    """All methods on one noisy copy of the training set: (score row, result) per method
+    (``steps``: the specs' post-steps, resolved in the parent process so that workers need
+    no registry)."""
     noise = NoiseModel(relative=level)
     noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
     problems: dict[str, RegressionProblem] = {}
@@ -332,14 +346,8 @@ def _run_cell(
         if spec.derivative not in problems:
             problems[spec.derivative] = build_problem(noisy, ship, spec.derivative)
         result = run_method(spec, noisy, ship, seed, problems[spec.derivative], steps)
-        rows.append(
-            {
-                "level": level,
-                "seed": seed,
-                "method": spec.label,
-                **_score(ship, result, major, settings),
-            }
-        )
+        row = {"level": level, "seed": seed, "method": spec.label}
+        rows.append(({**row, **_score(ship, result, major, settings)}, result))
     return rows
 
 
@@ -349,7 +357,9 @@ def _score(
     """Coefficient errors and held-out prediction errors of one result.
 
     Columns: ``coef_median_pct``, ``coef_worst_pct``, ``coef_worst``, ``coef_major_worst_pct``
-    (the largest error among the ``major`` coefficients); per held-out manoeuvre
+    and ``coef_major_worst`` (the largest error among the ``major`` coefficients, and whose);
+    ``undetermined`` (the coefficients flagged undetermined by an attached uncertainty,
+    comma-separated; ``None`` without one); per held-out manoeuvre
     ``heading_rmse_deg:<label>``; per turn ``td_error_pct:<label>`` (tactical diameter,
     100 (predicted - true) / true); per zig-zag ``overshoot1_error_deg:<label>`` and
     ``overshoot2_error_deg:<label>`` (predicted - true); ``diverged`` (a prediction blew up:
@@ -357,11 +367,14 @@ def _score(
     """
     summary = result.summary()
     errors = result.to_frame()["rel_error_pct"].abs()
+    uncertainty = result.diagnostics.get("uncertainty")
     row: dict[str, Any] = {
         "coef_median_pct": summary["median_error_pct"],
         "coef_worst_pct": summary["worst_error_pct"],
         "coef_worst": summary["worst"],
         "coef_major_worst_pct": float(errors[list(major)].max()),
+        "coef_major_worst": str(errors[list(major)].idxmax()),
+        "undetermined": ",".join(uncertainty["undetermined"]) if uncertainty else None,
     }
     try:
         compared = _predict(ship, result.vector(), settings)
@@ -458,19 +471,39 @@ def _largest(runs: pd.DataFrame, prefix: str) -> pd.Series:
 
 
 def study_figure(summary: pd.DataFrame) -> Figure:
-    """One panel per :data:`SUMMARY_COLUMNS` figure against noise level (%), a line per method."""
+    """One panel per :data:`SUMMARY_COLUMNS` figure: a line per method against noise level (%),
+    or a bar per method when the study has one level."""
     figure = Figure(figsize=(17, 8.5), layout="constrained")
     axes = figure.subplots(2, 3).ravel()
+    levels = summary["level"].unique()
     for ax, (column, title) in zip(axes, SUMMARY_COLUMNS.items(), strict=True):
-        for method, rows in summary.groupby("method", sort=False):
-            ax.plot(100 * rows["level"], rows[column], marker="o", label=str(method))
-        ax.set_yscale("log")
-        ax.set_xlabel("noise level, % of each channel's standard deviation")
+        if len(levels) == 1:
+            _bar_panel(ax, summary, column)
+            ax.set_xlabel(f"at noise level {100 * levels[0]:g} % (log scale)")
+        else:
+            _line_panel(ax, summary, column)
         ax.set_title(title + " (median over seeds)", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
-    handles, labels = axes[0].get_legend_handles_labels()
-    figure.legend(handles, labels, loc="outside right center", fontsize=8)
+    if len(levels) > 1:
+        handles, labels = axes[0].get_legend_handles_labels()
+        figure.legend(handles, labels, loc="outside right center", fontsize=8)
     return figure
+
+
+def _line_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
+    for method, rows in summary.groupby("method", sort=False):
+        ax.plot(100 * rows["level"], rows[column], marker="o", label=str(method))
+    ax.set_yscale("log")
+    ax.set_xlabel("noise level, % of each channel's standard deviation")
+
+
+def _bar_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
+    positions = np.arange(len(summary))
+    colours = [f"C{i}" for i in positions]
+    ax.barh(positions, summary[column], color=colours)
+    ax.set_yticks(positions, labels=list(summary["method"]), fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
 
 
 def write_study(result: StudyResult, out: str | Path, force: bool = False) -> Path:
