@@ -10,7 +10,8 @@ import pytest
 from identification_fixtures import mariner, training_problem, training_trials
 from shipid.dynamics import polynomial_forces, ship_parameters, state_derivative
 from shipid.errors import InputError
-from shipid.identification import DerivativeEstimate, LeastSquares, build_problem
+from shipid.identification import DerivativeEstimate, LeastSquares, build_problem, fit_problem
+from shipid.identification.fit import subset_regression
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate
@@ -193,3 +194,14 @@ def test_select_gives_the_problem_of_those_trials_alone():
     for eq in alone.features:
         np.testing.assert_array_equal(chosen.features[eq], alone.features[eq])
         np.testing.assert_array_equal(chosen.targets[eq], alone.targets[eq])
+
+
+def test_subset_regression_refits_on_the_rows_of_the_chosen_trials():
+    ship = load_ship("mariner")
+    trials = simulate(ship, [ZigZag(0.2, 0.2), Turning(0.5), ZigZag(0.1, 0.1)], duration=60)
+    regress = subset_regression(build_problem(trials, ship, "central4"), trials, ship, "ols")
+    direct = fit_problem(build_problem(trials[1:], ship, "central4"), ship, "ols")
+    assert regress(trials[1:]).values == direct.values
+    stranger = simulate(ship, Turning(0.3), duration=60)
+    with pytest.raises(InputError, match="not among"):
+        regress([stranger])

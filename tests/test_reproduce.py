@@ -1,6 +1,7 @@
 """The main job on short trials (QUICK settings): every output, the tables, and the verdict."""
 
 import json
+from dataclasses import replace
 
 import pandas as pd
 import pytest
@@ -16,6 +17,9 @@ TRAINING = [
     "zigzag_15_15_starboard",
     "zigzag_20_20_starboard",
 ]
+
+
+NO_STUDY = replace(QUICK, study_seeds=0)
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +43,28 @@ def test_every_output_is_written(results):
         document = json.loads((results / "coefficients" / f"{name}.json").read_text())
         assert set(document["coefficients"]) == set(COEFFICIENT_NAMES)
     assert [Trial.read_csv(results / "trials" / f"{n}.csv").name for n in TRAINING] == TRAINING
+    assert (results / "figures" / "noise_study.png").stat().st_size > 10_000
+    summary = pd.read_csv(results / "noise_study" / "summary.csv")
+    assert list(summary["method"]) == list(QUICK.study_methods)
+    assert (results / "noise_study" / "runs.csv").exists()
+
+
+def test_improved_is_the_refined_best_method_and_the_noisy_example_says_how_far_to_trust_it(
+    results,
+):
+    improved = json.loads((results / "coefficients" / "improved.json").read_text())
+    assert improved["method"].endswith("+output-error")  # clean data: the refinement is kept
+    start = improved["diagnostics"]["refinement"]["start_summary"]
+    assert improved["summary"]["median_error_pct"] < start["median_error_pct"]
+    noisy = json.loads((results / "coefficients" / "noisy_improved.json").read_text())
+    report = (results / "report.md").read_text()
+    assert "## Noisy trials: a small noise study" in report
+    if "uncertainty" in noisy["diagnostics"]:
+        assert "std. error (%)" in report
+        for name in noisy["diagnostics"]["uncertainty"]["undetermined"]:
+            assert f"| {name} |" in report and "**undetermined**" in report
+    else:
+        assert "Its refinement was not kept" in report
 
 
 def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
@@ -52,7 +78,7 @@ def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
 
 def test_report_embeds_its_figures(results):
     page = (results / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 8 and "figures/" not in page
+    assert page.count("data:image/png;base64,") == 9 and "figures/" not in page
     assert "FAIL" in (results / "report.md").read_text()  # the tactical diameter criterion
 
 
@@ -66,9 +92,9 @@ def test_existing_folder_needs_force_and_failures_keep_it(tmp_path, monkeypatch)
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(reproduce_module, "assess", broken)
+    monkeypatch.setattr(reproduce_module, "identify_all", broken)  # after the trials are staged
     with pytest.raises(RuntimeError):
-        reproduce(out, force=True, settings=QUICK)
+        reproduce(out, force=True, settings=NO_STUDY)
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
     assert (out / "keep.txt").read_text() == "mine"
 
@@ -77,5 +103,5 @@ def test_output_path_that_is_a_file_is_refused(tmp_path):
     target = tmp_path / "results"
     target.write_text("mine")
     with pytest.raises(InputError, match="is a file"):
-        reproduce(target, force=True, settings=QUICK)
+        reproduce(target, force=True, settings=NO_STUDY)
     assert target.read_text() == "mine"

@@ -7,7 +7,10 @@ Output layout under the chosen folder::
     figures/fig{1,2,3}.{png,svg}    10/10, 15/15, 20/20 zig-zags: PMM vs identified (as the paper)
     figures/fig4.{png,svg}          the training turning circle
     figures/generalisation_*.png    manoeuvres the identification never saw
+    figures/noise_study.png         the small noise study
+    noise_study/{runs,summary}.csv  its tables (see :mod:`shipid.study`)
     coefficients/{faithful,grid,improved}.json
+    coefficients/noisy_improved.json  the improved method on one noisy copy, with uncertainty
     trials/*.csv                    the training trials
 
 The folder is written in full or not at all (see :func:`shipid.files.staged_directory`).
@@ -28,7 +31,6 @@ from shipid.identification import (
     build_problem,
     derivative_estimator,
     fit_problem,
-    identify,
     search_hyperparameters,
 )
 from shipid.imo import assess
@@ -39,10 +41,23 @@ from shipid.report.paper import TABLES, comparison_table, summary
 from shipid.report.writing import write_report
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
+from shipid.study import (
+    StudyResult,
+    StudySettings,
+    parse_method,
+    run_method,
+    run_noise_study,
+    write_study_files,
+)
 from shipid.trial import Trial
 from shipid.validation import Validation, validate
 
 Progress = Callable[[str], None]
+
+
+IMPROVED_METHOD = "svr:spline+refine"
+"""The *improved* pipeline: the best method of the noise study (see the README), as a
+:func:`shipid.study.parse_method` spec."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +72,12 @@ class Settings:
         Length of the generalisation simulations, s.
     grid_C, grid_epsilon : tuple of float
         The hyperparameter grid of the *grid* pipeline.
+    study_levels : tuple of float
+        Relative noise levels of the small noise study.
+    study_seeds : int
+        Seeds per level (0: no noise study).
+    study_methods : tuple of str
+        Its method specs (:func:`shipid.study.parse_method`).
     """
 
     training_duration: float = 300.0
@@ -65,6 +86,9 @@ class Settings:
     zigzag_duration: float = 500.0
     grid_C: tuple[float, ...] = (1e3, 1e4, 1e5, 1e6, 1e7, 1e8)
     grid_epsilon: tuple[float, ...] = (0.0, 1e-10, 1e-8, 1e-6)
+    study_levels: tuple[float, ...] = (0.01,)
+    study_seeds: int = 2
+    study_methods: tuple[str, ...] = ("svr:euler", "svr:spline", IMPROVED_METHOD)
 
 
 PAPER = Settings()
@@ -74,6 +98,8 @@ QUICK = Settings(
     zigzag_duration=300.0,
     grid_C=(1e4, 1e8),
     grid_epsilon=(0.0, 1e-8),
+    study_seeds=1,
+    study_methods=("svr:euler", IMPROVED_METHOD),
 )
 
 PIPELINES: dict[str, str] = {
@@ -81,8 +107,9 @@ PIPELINES: dict[str, str] = {
     "eps-SVR with eps = 0 and C = 1e8",
     "grid": "forward differences, eps and C chosen by the paper's grid search, scored by "
     "leave-one-manoeuvre-out validation",
-    "improved": "5-point central-difference accelerations, exact linear eps-SVR with eps = 0 "
-    "and C = 1e8",
+    "improved": "smoothing-spline states and accelerations (GCV), exact linear eps-SVR with "
+    "eps = 0 and C = 1e8, then output-error refinement kept only if it predicts left-out "
+    "trials better: the best method of the noise study",
 }
 
 
@@ -109,9 +136,31 @@ def identify_all(
         euler, C_grid=settings.grid_C, epsilon_grid=settings.grid_epsilon
     )
     grid = fit_problem(euler, ship, method="svr", C=search.C, epsilon=search.epsilon)
-    progress("identifying: improved (5-point central differences)")
-    improved = identify(training, ship, method="svr", derivative="central4", C=1e8, epsilon=0.0)
+    progress(f"identifying: improved ({IMPROVED_METHOD}, output-error refinement)")
+    improved = run_method(parse_method(IMPROVED_METHOD), training, ship)
     return {"faithful": faithful, "grid": grid, "improved": improved}
+
+
+def noise_study(ship: Ship, settings: Settings, progress: Progress) -> StudyResult | None:
+    """The small noise study of ``settings`` (None when it has no seeds)."""
+    if not settings.study_seeds:
+        return None
+    progress(
+        f"noise study: {len(settings.study_methods)} methods x {settings.study_seeds} seeds"
+        " (two workers)"
+    )
+    return run_noise_study(
+        settings.study_levels,
+        settings.study_seeds,
+        list(settings.study_methods),
+        ship,
+        StudySettings(
+            training_duration=settings.training_duration,
+            rate=settings.rate,
+            turn_duration=settings.turn_duration,
+            zigzag_duration=settings.zigzag_duration,
+        ),
+    )
 
 
 def _training_figures(
@@ -182,6 +231,14 @@ def reproduce(
             ]
             for n, v in shown.items()
         }
+        study = noise_study(ship, settings, progress)
+        noisy_example = None
+        if study is not None:
+            (stage / "noise_study").mkdir()
+            write_study_files(study, stage / "noise_study", stage / "figures" / "noise_study.png")
+            key = (settings.study_levels[0], 0, parse_method(IMPROVED_METHOD).label)
+            noisy_example = study.results[key]
+            noisy_example.write_json(stage / "coefficients" / "noisy_improved.json")
         progress("writing tables and figures")
         tables = {t: comparison_table(t, ship, shown) for t in TABLES}
         summaries = {t: summary(tables[t], list(shown)) for t in TABLES}
@@ -197,5 +254,7 @@ def reproduce(
             training_figures=_training_figures(stage / "figures", ship, manoeuvres, on_training),
             unseen=on_unseen,
             assessments={"PMM (true)": assess(ship), "improved": assess(ship, vectors["improved"])},
+            study=study,
+            noisy_example=noisy_example,
         )
     return out

@@ -49,6 +49,7 @@ from shipid.identification import (
     parse_remedy,
     refinement_basis,
 )
+from shipid.identification.fit import subset_regression
 from shipid.identification.refine import refine
 from shipid.identification.uncertainty import attach, gauss_newton
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
@@ -312,13 +313,7 @@ def run_method(
     remedy = parse_remedy(spec.remedy, seed=seed)
     if problem is None:
         problem = build_problem(list(trials), ship, spec.derivative)
-    position = {id(trial): i for i, trial in enumerate(trials)}
-
-    def regress(subset: list[Trial]) -> IdentifiedCoefficients:
-        """The same regression on some of the trials (their rows of ``problem``)."""
-        rows = problem.select([position[id(trial)] for trial in subset])
-        return fit_problem(rows, ship, spec.estimator, remedy=remedy)
-
+    regress = subset_regression(problem, trials, ship, spec.estimator, remedy=remedy)
     result = fit_problem(problem, ship, spec.estimator, remedy=remedy)
     for step in spec.steps:
         result = steps[step](result, trials, ship, regress, remedy)
@@ -513,8 +508,14 @@ def write_study(result: StudyResult, out: str | Path, force: bool = False) -> Pa
     """
     out = Path(out)
     with staged_directory(out, force) as stage:
-        for name, frame in (("runs", result.runs), ("summary", result.summary)):
-            with atomic_output(stage / f"{name}.csv") as tmp:
-                frame.to_csv(tmp, index=False, float_format="%.17g")
-        save_figure(study_figure(result.summary), stage / "noise_study.png")
+        write_study_files(result, stage, stage / "noise_study.png")
     return out
+
+
+def write_study_files(result: StudyResult, tables: Path, figure: Path) -> None:
+    """``runs.csv`` and ``summary.csv`` into the existing folder ``tables``; the figure (PNG)
+    to the path ``figure``."""
+    for name, frame in (("runs", result.runs), ("summary", result.summary)):
+        with atomic_output(tables / f"{name}.csv") as tmp:
+            frame.to_csv(tmp, index=False, float_format="%.17g")
+    save_figure(study_figure(result.summary), figure)

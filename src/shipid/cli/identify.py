@@ -24,7 +24,7 @@ from shipid.identification import (
     refinement_basis,
     search_hyperparameters,
 )
-from shipid.identification.fit import SVR_METHODS, check_settings
+from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
 from shipid.ship import load_ship
 from shipid.trial import Trial
 
@@ -141,13 +141,8 @@ def identify_command(
             result,
             trials,
             loaded,
-            lambda rest: fit_problem(
-                build_problem(rest, loaded, estimator),
-                loaded,
-                method_name,
-                used_C,
-                used_epsilon,
-                remedy=chosen_remedy,
+            subset_regression(
+                problem, trials, loaded, method_name, used_C, used_epsilon, chosen_remedy
             ),
             refine_options,
             out,

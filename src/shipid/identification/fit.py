@@ -160,3 +160,28 @@ def identify(
     )
     problem = build_problem(trials, ship, estimator)
     return fit_problem(problem, ship, method, C, epsilon, remedy=remedy)
+
+
+def subset_regression(
+    problem: RegressionProblem,
+    trials: Sequence[Trial],
+    ship: Ship,
+    method: str = "svr",
+    C: Hyperparameter = 1e8,
+    epsilon: Hyperparameter = 0.0,
+    remedy: Remedy | None = None,
+) -> Callable[[list[Trial]], IdentifiedCoefficients]:
+    """``regress(subset)``: the same fit on some of ``trials``, the objects ``problem`` was
+    built from (by identity), from their rows of ``problem`` (:meth:`RegressionProblem.select`)
+    instead of estimating their derivatives again.  The refinement's leave-one-trial-out check
+    reruns the regression this way."""
+    position = {id(trial): i for i, trial in enumerate(trials)}
+
+    def regress(subset: list[Trial]) -> IdentifiedCoefficients:
+        missing = [trial.name for trial in subset if id(trial) not in position]
+        if missing:
+            raise InputError(f"trials {missing} are not among those the problem was built from")
+        rows = problem.select([position[id(trial)] for trial in subset])
+        return fit_problem(rows, ship, method, C, epsilon, remedy=remedy)
+
+    return regress

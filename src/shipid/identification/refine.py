@@ -669,6 +669,7 @@ def _decide(
         "evaluations": fit.n_evaluations,
         "status": fit.status,
         "held_out": held_out,
+        "start_summary": start.summary(),
     }
     diagnostics = {**start.diagnostics, "refinement": info}
     if accepted:

@@ -22,6 +22,7 @@ from shipid.validation import Validation
 
 if TYPE_CHECKING:
     from shipid.reproduce import Settings
+    from shipid.study import StudyResult
 
 _TITLES = {
     "III": "Table III: surge (X) coefficients",
@@ -220,8 +221,14 @@ def write_report(
     training_figures: list[tuple[str, str]],
     unseen: Mapping[str, list[Validation]],
     assessments: Mapping[str, list[Assessment]],
+    study: StudyResult | None = None,
+    noisy_example: IdentifiedCoefficients | None = None,
 ) -> None:
-    """Write the tables, the generalisation figures, report.md and report.html into ``folder``."""
+    """Write the tables, the generalisation figures, report.md and report.html into ``folder``.
+
+    ``study`` (the small noise study, its figure already in ``figures/noise_study.png``) and
+    ``noisy_example`` (the improved method on one noisy copy) add a section when given.
+    """
     write_tables(folder / "tables", tables)
     overall = overall_summary(tables, results)
     _introduction(document, ship, settings, results, overall)
@@ -245,7 +252,9 @@ def write_report(
         f"each model ({', '.join(assessments)}). {_failures(assessments)}"
     )
     document.table(_assessment_table(assessments))
-    _gap(document, overall)
+    if study is not None:
+        _noise_study(document, settings, study, noisy_example)
+    _gap(document, overall, results["improved"])
     (folder / "report.md").write_text(document.markdown(), encoding="utf-8")
     (folder / "report.html").write_text(document.html(folder), encoding="utf-8")
 
@@ -288,9 +297,9 @@ def _generalisation(
         document.figure(path, f"{label}: PMM (true) against the identified models")
 
 
-def _gap(document: Document, overall: pd.DataFrame) -> None:
+def _gap(document: Document, overall: pd.DataFrame, improved: IdentifiedCoefficients) -> None:
     rows = {row["source"]: row for _, row in overall.iterrows()}
-    paper, faithful, improved = rows["paper (published)"], rows["faithful"], rows["improved"]
+    paper, faithful = rows["paper (published)"], rows["faithful"]
     document.heading("The gap between the paper and us")
     document.paragraph(
         f"The faithful pipeline lands where the paper did (median error "
@@ -298,7 +307,80 @@ def _gap(document: Document, overall: pd.DataFrame) -> None:
         f"worst {faithful['worst error %']:.3g} % for {faithful['worst coefficient']}, the paper's "
         f"worst {paper['worst error %']:.3g} % for {paper['worst coefficient']}). On clean data "
         "that error is not unavoidable 'parameter drift': it is the O(h) truncation error of the "
-        "forward-difference accelerations at h = 0.5 s. With the same exact eps-SVR and 5-point "
-        f"central differences the median error is {improved['median error %']:.3g} % and the "
-        f"worst {improved['worst error %']:.3g} % ({improved['worst coefficient']})."
+        "forward-difference accelerations at h = 0.5 s. " + _improved_sentence(improved)
     )
+
+
+def _improved_sentence(improved: IdentifiedCoefficients) -> str:
+    """What the improved pipeline's regression gave and what its refinement made of it."""
+    refinement = improved.diagnostics.get("refinement", {})
+    start = refinement.get("start_summary", improved.summary())
+    end = improved.summary()
+    text = (
+        "With the same exact eps-SVR on smoothing-spline accelerations the median error is "
+        f"{start['median_error_pct']:.3g} % and the worst {start['worst_error_pct']:.3g} % "
+        f"({start['worst']}). "
+    )
+    if refinement.get("accepted"):
+        return text + (
+            "The output-error refinement then takes the median to "
+            f"{end['median_error_pct']:.3g} % and the worst to {end['worst_error_pct']:.3g} % "
+            f"({end['worst']})."
+        )
+    return text + f"The output-error refinement was not kept: {refinement.get('message', '')}."
+
+
+_STUDY_LABELS = {
+    "coef_median_pct": "coefficient median error (%)",
+    "coef_major_worst_pct": "worst major coefficient (%)",
+    "td_error_pct": "tactical diameter error (%)",
+    "overshoot_error_deg": "overshoot error (deg)",
+    "heading_rmse_deg": "heading RMSE (deg)",
+}
+
+
+def _noise_study(
+    document: Document,
+    settings: Settings,
+    study: StudyResult,
+    example: IdentifiedCoefficients | None,
+) -> None:
+    levels = ", ".join(f"{100 * level:g} %" for level in settings.study_levels)
+    document.heading("Noisy trials: a small noise study")
+    document.paragraph(
+        f"The same training manoeuvres with relative measurement noise ({levels} of each "
+        "channel's standard deviation on x, y, psi, u, v, r), "
+        f"{settings.study_seeds} seed(s), identified by each method and scored by its "
+        "coefficient errors and its predictions of manoeuvres not trained on (35 deg turns "
+        "both ways, 20/10 and 30/30 zig-zags). Medians over seeds; each prediction error is "
+        "the largest over the held-out manoeuvres, and runs whose predictions diverged are "
+        "left out of it (counted in the last column); 'major' coefficients are those whose "
+        "force contribution is at least 10 % of the largest in their equation. The README "
+        "quotes the 20-seed study over 0.5-2 % noise that chose the improved method."
+    )
+    table = study.summary.rename(columns=_STUDY_LABELS)
+    table["noise (%)"] = 100 * table["level"]
+    table["diverged runs"] = [
+        f"{d} of {n}" for d, n in zip(table["n_diverged"], table["n_seeds"], strict=True)
+    ]
+    columns = ["noise (%)", "method", *_STUDY_LABELS.values(), "diverged runs"]
+    document.table(table[columns], floatfmt=".3g")
+    document.figure("figures/noise_study.png", "The small noise study (medians over seeds)")
+    if example is None:
+        return
+    uncertainty = example.diagnostics.get("uncertainty")
+    document.heading("How far to trust each coefficient: one noisy identification", level=3)
+    flagged = ", ".join(uncertainty["undetermined"]) if uncertainty else ""
+    document.paragraph(
+        f"The improved method on seed 0 at {100 * settings.study_levels[0]:g} % noise "
+        "(coefficients/noisy_improved.json). "
+        + (
+            "Standard errors are Gauss-Newton errors of the output-error fit; a coefficient "
+            "whose relative standard error exceeds 100 % is marked **undetermined** and should "
+            f"not be read as a result: {flagged or 'none here'}."
+            if uncertainty
+            else "Its refinement was not kept, so it carries no standard errors: "
+            + example.diagnostics.get("refinement", {}).get("message", "")
+        )
+    )
+    document.paragraph(example.to_markdown())
