@@ -5,10 +5,12 @@ from dataclasses import replace
 
 import pandas as pd
 import pytest
+from typer.testing import CliRunner
 
 from shipid import InputError, Trial
 from shipid import reproduce as reproduce_module
-from shipid.reproduce import QUICK, reproduce
+from shipid.cli import app
+from shipid.reproduce import PAPER, QUICK, reproduce
 from shipid.terms import COEFFICIENT_NAMES
 
 TRAINING = [
@@ -104,4 +106,27 @@ def test_output_path_that_is_a_file_is_refused(tmp_path):
     target.write_text("mine")
     with pytest.raises(InputError, match="is a file"):
         reproduce(target, force=True, settings=NO_STUDY)
+    assert target.read_text() == "mine"
+
+
+@pytest.mark.parametrize(("flag", "seeds"), [((), PAPER.study_seeds), (("--no-study",), 0)])
+def test_cli_runs_the_paper_settings_with_or_without_the_study(monkeypatch, tmp_path, flag, seeds):
+    seen = {}
+
+    def fake(out, force, progress, settings):
+        seen.update(out=out, settings=settings)
+        return out
+
+    monkeypatch.setattr(reproduce_module, "reproduce", fake)
+    result = CliRunner().invoke(app, ["reproduce", "--out", str(tmp_path / "r"), *flag])
+    assert result.exit_code == 0, result.output
+    assert seen["settings"].study_seeds == seeds
+    assert seen["settings"].training_duration == reproduce_module.PAPER.training_duration
+
+
+def test_cli_refuses_a_file_as_output_with_exit_2(tmp_path):
+    target = tmp_path / "results"
+    target.write_text("mine")
+    result = CliRunner().invoke(app, ["reproduce", "--out", str(target), "--force"])
+    assert result.exit_code == 2 and "is a file" in " ".join(result.output.split())
     assert target.read_text() == "mine"

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
+from shipid import reproduce as job
 from shipid.cli._app import app, console, reports_input_errors
-from shipid.reproduce import reproduce
 
 
 @app.command("reproduce")
@@ -16,8 +17,15 @@ from shipid.reproduce import reproduce
 def reproduce_command(
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results"),
     force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
+    study: Annotated[
+        bool, typer.Option(help="Include the small noise study (--no-study: the paper only).")
+    ] = True,
 ) -> None:
-    """Simulate the paper's training manoeuvres; write trials, figures and IMO metrics."""
+    """Reproduce the paper's Tables III-V and Figures 1-3, with our identifications beside
+    them, predictions of unseen manoeuvres, the IMO check and a small noise study."""
+    settings = job.PAPER if study else replace(job.PAPER, study_seeds=0)
     with console.status("starting") as status:
-        folder = reproduce(out, force=force, progress=lambda message: status.update(message))
+        folder = job.reproduce(
+            out, force=force, progress=lambda message: status.update(message), settings=settings
+        )
     console.print(f"results written to {folder}/")
