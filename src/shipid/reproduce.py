@@ -55,9 +55,11 @@ from shipid.validation import Validation, validate
 Progress = Callable[[str], None]
 
 
-IMPROVED_METHOD = "svr:spline+refine"
-"""The *improved* pipeline: the best method of the noise study (see the README), as a
-:func:`shipid.study.parse_method` spec."""
+IMPROVED_METHOD = "svr:kalman+refine"
+"""The *improved* pipeline, as a :func:`shipid.study.parse_method` spec: in the 20-seed noise
+study of the README the best method that assumes nothing about the ship (``svr:spline+refine``
+is as good, within the spread over seeds, and ten times slower; the structured remedy does
+better only through ties that hold exactly for the simulated Mariner)."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +73,8 @@ class Settings:
     turn_duration, zigzag_duration : float
         Length of the generalisation simulations, s.
     grid_C, grid_epsilon : tuple of float
-        The hyperparameter grid of the *grid* pipeline.
+        The hyperparameter grid of the *grid* pipeline (default the paper's: C in 1e3..1e8,
+        eps in {0, 1e-10}).
     study_levels : tuple of float
         Relative noise levels of the small noise study.
     study_seeds : int
@@ -85,10 +88,10 @@ class Settings:
     turn_duration: float = 800.0
     zigzag_duration: float = 500.0
     grid_C: tuple[float, ...] = (1e3, 1e4, 1e5, 1e6, 1e7, 1e8)
-    grid_epsilon: tuple[float, ...] = (0.0, 1e-10, 1e-8, 1e-6)
+    grid_epsilon: tuple[float, ...] = (0.0, 1e-10)
     study_levels: tuple[float, ...] = (0.01,)
     study_seeds: int = 2
-    study_methods: tuple[str, ...] = ("svr:euler", "svr:spline", IMPROVED_METHOD)
+    study_methods: tuple[str, ...] = ("svr:euler", "svr:kalman", IMPROVED_METHOD)
 
 
 PAPER = Settings()
@@ -97,20 +100,10 @@ QUICK = Settings(
     turn_duration=400.0,
     zigzag_duration=300.0,
     grid_C=(1e4, 1e8),
-    grid_epsilon=(0.0, 1e-8),
+    grid_epsilon=(0.0, 1e-10),
     study_seeds=1,
     study_methods=("svr:euler", IMPROVED_METHOD),
 )
-
-PIPELINES: dict[str, str] = {
-    "faithful": "the paper's pipeline: forward-difference accelerations (eq. 12), exact linear "
-    "eps-SVR with eps = 0 and C = 1e8",
-    "grid": "forward differences, eps and C chosen by the paper's grid search, scored by "
-    "leave-one-manoeuvre-out validation",
-    "improved": "smoothing-spline states and accelerations (GCV), exact linear eps-SVR with "
-    "eps = 0 and C = 1e8, then output-error refinement kept only if it predicts left-out "
-    "trials better: the best method of the noise study",
-}
 
 
 def generalisation_manoeuvres() -> list[Manoeuvre]:
@@ -127,7 +120,14 @@ def generalisation_manoeuvres() -> list[Manoeuvre]:
 def identify_all(
     training: list[Trial], ship: Ship, settings: Settings, progress: Progress
 ) -> dict[str, IdentifiedCoefficients]:
-    """The faithful, grid and improved identifications on the same training trials."""
+    """The three identifications on the same training trials.
+
+    * faithful: the paper's pipeline, forward-difference accelerations (eq. 12) and exact
+      linear eps-SVR with eps = 0, C = 1e8;
+    * grid: forward differences, eps and C chosen by the paper's grid search, scored by
+      leave-one-manoeuvre-out validation;
+    * improved: :data:`IMPROVED_METHOD`.
+    """
     progress("identifying: faithful (forward differences, C = 1e8, eps = 0)")
     euler = build_problem(training, ship, derivative_estimator("euler"))
     faithful = fit_problem(euler, ship, method="svr", C=1e8, epsilon=0.0)

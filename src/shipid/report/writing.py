@@ -317,7 +317,8 @@ def _improved_sentence(improved: IdentifiedCoefficients) -> str:
     start = refinement.get("start_summary", improved.summary())
     end = improved.summary()
     text = (
-        "With the same exact eps-SVR on smoothing-spline accelerations the median error is "
+        "With the same exact eps-SVR on smoothed accelerations (the improved pipeline's "
+        f"regression, {improved.settings['derivative']}) the median error is "
         f"{start['median_error_pct']:.3g} % and the worst {start['worst_error_pct']:.3g} % "
         f"({start['worst']}). "
     )
