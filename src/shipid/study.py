@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
+from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -485,17 +486,24 @@ def study_figure(summary: pd.DataFrame) -> Figure:
     return figure
 
 
+_MARKERS = "osD^v<>ph*"
+
+
+def _style(index: int) -> dict[str, Any]:
+    """A colour and marker per method that stay distinct for up to 20 methods."""
+    return {"color": colormaps["tab20"](index % 20), "marker": _MARKERS[index % len(_MARKERS)]}
+
+
 def _line_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
-    for method, rows in summary.groupby("method", sort=False):
-        ax.plot(100 * rows["level"], rows[column], marker="o", label=str(method))
+    for i, (method, rows) in enumerate(summary.groupby("method", sort=False)):
+        ax.plot(100 * rows["level"], rows[column], label=str(method), **_style(i))
     ax.set_yscale("log")
     ax.set_xlabel("noise level, % of each channel's standard deviation")
 
 
 def _bar_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
     positions = np.arange(len(summary))
-    colours = [f"C{i}" for i in positions]
-    ax.barh(positions, summary[column], color=colours)
+    ax.barh(positions, summary[column], color=[_style(i)["color"] for i in range(len(summary))])
     ax.set_yticks(positions, labels=list(summary["method"]), fontsize=8)
     ax.invert_yaxis()
     ax.set_xscale("log")
