@@ -126,6 +126,14 @@ def test_segments_cover_the_trial_and_restart_the_rudder(mariner):
             ),
             "sample intervals",
         ),
+        (
+            lambda ship, trials: fit_output_error(
+                ship.coefficient_vector(),
+                OutputErrorProblem(trials, ship, 60.0),
+                basis=np.eye(39),
+            ),
+            "basis must have shape",
+        ),
     ],
 )
 def test_bad_input(mariner, call, message):

@@ -1,7 +1,8 @@
 """The compiled 3-DOF Abkowitz model: equations of motion and their RK4 integration.
 
-Every numba kernel lives in this one module: numba's on-disk cache tracks only the source
-file of each function, so kernels calling kernels in other files would keep stale copies.
+Every kernel of the model lives in this one module: numba's on-disk cache tracks only the
+source file of each function, so kernels calling kernels in other files would keep stale
+copies (the state estimator's self-contained kernel lives with it).
 
 Units and conventions (SI and radians throughout):
 

@@ -497,6 +497,10 @@ def fit_output_error(
     if basis is None:
         basis = np.eye(len(start))
     basis = np.asarray(basis, float) if free_coefficients else None
+    if basis is not None and (basis.ndim != 2 or basis.shape[0] != len(start)):
+        raise InputError(
+            f"coefficient basis must have shape ({len(start)}, p), got {np.shape(basis)}"
+        )
     objective = _Objective(problem, start, basis)
     z0 = np.empty(0) if basis is None else np.linalg.lstsq(basis, start, rcond=None)[0]
     coef_scale = np.maximum(np.abs(z0), _COEFFICIENT_FLOOR)
