@@ -163,6 +163,19 @@ def noise_study(ship: Ship, settings: Settings, progress: Progress) -> StudyResu
     )
 
 
+def _write_study(
+    stage: Path, study: StudyResult, settings: Settings
+) -> IdentifiedCoefficients | None:
+    """The study's tables and figure; returns (and writes) the improved method's result on
+    seed 0 at the first level, if the study ran that method."""
+    (stage / "noise_study").mkdir()
+    write_study_files(study, stage / "noise_study", stage / "figures" / "noise_study.png")
+    example = study.results.get((settings.study_levels[0], 0, parse_method(IMPROVED_METHOD).label))
+    if example is not None:
+        example.write_json(stage / "coefficients" / "noisy_improved.json")
+    return example
+
+
 def _training_figures(
     folder: Path, ship: Ship, training: list[Manoeuvre], compared: dict[str, list[Validation]]
 ) -> list[tuple[str, str]]:
@@ -232,13 +245,7 @@ def reproduce(
             for n, v in shown.items()
         }
         study = noise_study(ship, settings, progress)
-        noisy_example = None
-        if study is not None:
-            (stage / "noise_study").mkdir()
-            write_study_files(study, stage / "noise_study", stage / "figures" / "noise_study.png")
-            key = (settings.study_levels[0], 0, parse_method(IMPROVED_METHOD).label)
-            noisy_example = study.results[key]
-            noisy_example.write_json(stage / "coefficients" / "noisy_improved.json")
+        noisy_example = _write_study(stage, study, settings) if study else None
         progress("writing tables and figures")
         tables = {t: comparison_table(t, ship, shown) for t in TABLES}
         summaries = {t: summary(tables[t], list(shown)) for t in TABLES}
