@@ -62,7 +62,7 @@ def test_improved_is_the_refined_best_method_and_the_noisy_example_says_how_far_
     report = (results / "report.md").read_text()
     assert "## Noisy trials: a small noise study" in report
     if "uncertainty" in noisy["diagnostics"]:
-        assert "std. error (%)" in report
+        assert "std. error (%)" in report and "The largest relative standard errors:" in report
         for name in noisy["diagnostics"]["uncertainty"]["undetermined"]:
             assert f"| {name} |" in report and "**undetermined**" in report
     else:

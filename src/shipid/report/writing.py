@@ -331,6 +331,13 @@ def _improved_sentence(improved: IdentifiedCoefficients) -> str:
     return text + f"The output-error refinement was not kept: {refinement.get('message', '')}."
 
 
+def _largest_errors(uncertainty: Mapping[str, Any], count: int = 5) -> str:
+    """The ``count`` largest relative standard errors of an uncertainty document, as text."""
+    relative = uncertainty["relative_error_pct"]
+    ranked = sorted(relative, key=lambda name: -relative[name])[:count]
+    return ", ".join(f"{name} {relative[name]:.3g} %" for name in ranked)
+
+
 _STUDY_LABELS = {
     "coef_median_pct": "coefficient median error (%)",
     "coef_major_worst_pct": "worst major coefficient (%)",
@@ -378,7 +385,8 @@ def _noise_study(
         + (
             "Standard errors are Gauss-Newton errors of the output-error fit; a coefficient "
             "whose relative standard error exceeds 100 % is marked **undetermined** and should "
-            f"not be read as a result: {flagged or 'none here'}."
+            f"not be read as a result: {flagged or 'none here'}. The largest relative "
+            f"standard errors: {_largest_errors(uncertainty)}."
             if uncertainty
             else "Its refinement was not kept, so it carries no standard errors: "
             + example.diagnostics.get("refinement", {}).get("message", "")
