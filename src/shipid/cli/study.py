@@ -14,7 +14,11 @@ from shipid.study import StudySettings, run_noise_study, write_study
 study_app = typer.Typer(help="Studies over many simulated trials.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
 
-DEFAULT_METHODS = "svr:central4,svr:spline,svr:kalman,ridge:spline,svr:spline+structured"
+DEFAULT_METHODS = (
+    "svr:central4,svr:spline,svr:kalman,ridge:spline,svr:spline+structured,svr:kalman+refine"
+)
+"""The paper's solver on raw, spline and Kalman derivatives, ridge, the structured remedy and
+the best general method (``+refine``: about 20 s per run of the 20 x 4 default runs)."""
 
 
 def _split(text: str, option: str) -> list[str]:
@@ -40,7 +44,7 @@ def noise_command(
     seeds: Annotated[int, typer.Option(help="Number of noise seeds per level (0, 1, ...).")] = 20,
     methods: Annotated[
         str,
-        typer.Option(help="Method specs ESTIMATOR:DERIVATIVE[+REMEDY], comma-separated."),
+        typer.Option(help="Method specs ESTIMATOR:DERIVATIVE[+REMEDY][+refine], comma-separated."),
     ] = DEFAULT_METHODS,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("noise_study"),
     force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
