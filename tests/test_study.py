@@ -102,6 +102,7 @@ def test_results_are_kept_per_run_and_match_their_rows(tiny):
 def test_one_level_is_drawn_as_bars_and_several_as_lines(tiny):
     one = study_figure(tiny.summary[tiny.summary["level"] == 0.01])
     assert all(len(ax.patches) == len(METHODS) and not ax.lines for ax in one.axes)
+    assert all(len(ax.texts) == len(METHODS) for ax in one.axes)  # each bar's value
     several = study_figure(tiny.summary)
     assert all(len(ax.lines) == len(METHODS) and not ax.patches for ax in several.axes)
 

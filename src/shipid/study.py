@@ -37,6 +37,7 @@ from joblib import Parallel, delayed
 from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 from shipid.errors import InputError
 from shipid.files import atomic_output, staged_directory
@@ -502,11 +503,19 @@ def _line_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
 
 
 def _bar_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
+    """Bars on a log axis from a decade below the smallest value, each labelled with its value
+    (on a log axis a bar's length alone does not read as a number)."""
+    values = summary[column].to_numpy(dtype=float)
     positions = np.arange(len(summary))
-    ax.barh(positions, summary[column], color=[_style(i)["color"] for i in range(len(summary))])
+    bars = ax.barh(positions, values, color=[_style(i)["color"] for i in positions.tolist()])
+    ax.bar_label(bars, labels=[f"{v:.3g}" for v in values], padding=3, fontsize=8)
     ax.set_yticks(positions, labels=list(summary["method"]), fontsize=8)
     ax.invert_yaxis()
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    shown = values[np.isfinite(values) & (values > 0)]
+    if shown.size:
+        ax.set_xlim(10 ** (math.floor(math.log10(shown.min())) - 1), 10 * shown.max())
 
 
 def write_study(result: StudyResult, out: str | Path, force: bool = False) -> Path:
