@@ -61,12 +61,15 @@ def test_improved_is_the_refined_best_method_and_the_noisy_example_says_how_far_
     noisy = json.loads((results / "coefficients" / "noisy_improved.json").read_text())
     report = (results / "report.md").read_text()
     assert "## Noisy trials: a small noise study" in report
-    if "uncertainty" in noisy["diagnostics"]:
-        assert "std. error (%)" in report and "The largest relative standard errors:" in report
-        for name in noisy["diagnostics"]["uncertainty"]["undetermined"]:
-            assert f"| {name} |" in report and "**undetermined**" in report
-    else:
-        assert "Its refinement was not kept" in report
+    uncertainty = noisy["diagnostics"]["uncertainty"]  # this seed's refinement is kept
+    assert "std. error (%)" in report and "The largest relative standard errors:" in report
+    assert uncertainty["undetermined"]  # short trials leave some coefficients undetermined
+    flagged = {
+        line.split("|")[1].strip()
+        for line in report.splitlines()
+        if line.startswith("| ") and "**undetermined**" in line
+    }
+    assert flagged == set(uncertainty["undetermined"])
 
 
 def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
