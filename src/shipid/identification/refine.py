@@ -494,13 +494,7 @@ def fit_output_error(
         that moved most from ``start``.
     """
     start = np.asarray(start, float)
-    if basis is None:
-        basis = np.eye(len(start))
-    basis = np.asarray(basis, float) if free_coefficients else None
-    if basis is not None and (basis.ndim != 2 or basis.shape[0] != len(start)):
-        raise InputError(
-            f"coefficient basis must have shape ({len(start)}, p), got {np.shape(basis)}"
-        )
+    basis = _checked_basis(basis, len(start)) if free_coefficients else None
     objective = _Objective(problem, start, basis)
     z0 = np.empty(0) if basis is None else np.linalg.lstsq(basis, start, rcond=None)[0]
     coef_scale = np.maximum(np.abs(z0), _COEFFICIENT_FLOOR)
@@ -531,6 +525,16 @@ def fit_output_error(
         n_evaluations=int(found.nfev),
         status=str(found.message),
     )
+
+
+def _checked_basis(basis: NDArray[np.float64] | None, n: int) -> NDArray[np.float64]:
+    """``basis`` as a float array of shape (n, p), the identity (all free) when None."""
+    if basis is None:
+        return np.eye(n)
+    basis = np.asarray(basis, float)
+    if basis.ndim != 2 or basis.shape[0] != n:
+        raise InputError(f"coefficient basis must have shape ({n}, p), got {basis.shape}")
+    return basis
 
 
 def _solve(
