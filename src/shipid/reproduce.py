@@ -145,21 +145,22 @@ def noise_study(ship: Ship, settings: Settings, progress: Progress) -> StudyResu
     """The small noise study of ``settings`` (None when it has no seeds)."""
     if not settings.study_seeds:
         return None
+    study_settings = StudySettings(
+        training_duration=settings.training_duration,
+        rate=settings.rate,
+        turn_duration=settings.turn_duration,
+        zigzag_duration=settings.zigzag_duration,
+    )
     progress(
         f"noise study: {len(settings.study_methods)} methods x {settings.study_seeds} seeds"
-        " (two workers)"
+        f" ({study_settings.n_jobs} workers)"
     )
     return run_noise_study(
         settings.study_levels,
         settings.study_seeds,
         list(settings.study_methods),
         ship,
-        StudySettings(
-            training_duration=settings.training_duration,
-            rate=settings.rate,
-            turn_duration=settings.turn_duration,
-            zigzag_duration=settings.zigzag_duration,
-        ),
+        study_settings,
     )
 
 
