@@ -3,8 +3,10 @@
 All distances are measured from the position at the first rudder execute, in the frame of the
 heading at that moment (the approach course): *advance* along it, *transfer* across it,
 positive towards the side of the turn.  The execute is the first sample whose commanded rudder
-``delta_c`` is non-zero.  Heading changes are measured from the heading at the execute and
-crossings are interpolated linearly between samples.  Angles are radians inside; the
+``delta_c`` is an order: more than 0.25 deg away from the resting rudder (the angle at the
+start of the record if within 2 deg of amidships: a measured neutral helm is not an order).  Heading
+changes are measured from the heading at the execute and crossings are interpolated linearly
+between samples.  Angles are radians inside; the
 dataclasses below report degrees and metres (the names say which).
 """
 
@@ -22,7 +24,8 @@ from shipid.trial import Trial
 
 Kind = Literal["turning", "zigzag"]
 KINDS: tuple[str, ...] = ("turning", "zigzag")
-_COMMAND_ZERO = 1e-9  # rad: commands below this count as amidships
+_ORDER_TOLERANCE = math.radians(0.25)  # rad: a command this far from the resting rudder is an order
+_NEUTRAL_OFFSET = math.radians(2.0)  # rad: largest initial rudder angle taken as a neutral helm
 _STEADY_WINDOW = 60.0  # s: the yaw rate must be settled over this last part of a turn
 _STEADY_TOLERANCE = 0.01  # relative spread of the yaw rate that counts as settled
 
@@ -40,16 +43,28 @@ class _Reference:
 
 
 def _reference(trial: Trial) -> _Reference:
-    ordered = np.flatnonzero(np.abs(trial.delta_c) > _COMMAND_ZERO)
-    if ordered.size == 0:
-        raise InputError(f"trial {trial.name!r}: delta_c is zero throughout; no rudder execute")
-    e = int(ordered[0])
+    e = execute_index(trial)
     psi = np.unwrap(trial.psi)
     dx, dy = trial.x - trial.x[e], trial.y - trial.y[e]
     c, s = math.cos(psi[e]), math.sin(psi[e])
     return _Reference(
         e, float(trial.t[e]), float(trial.U[e]), psi - psi[e], dx * c + dy * s, -dx * s + dy * c
     )
+
+
+def execute_index(trial: Trial) -> int:
+    """The first sample whose command is an order: ``delta_c`` away from the resting rudder.
+
+    The resting rudder is the actual angle at the first sample if that is a neutral helm
+    (within 2 deg of amidships), else amidships; so a measured record that holds a neutral
+    offset (say -0.8 deg) before its first order is not executed at t = 0, while a simulated
+    one commanded at t = 0 is.
+    """
+    rest = float(trial.delta[0]) if abs(trial.delta[0]) <= _NEUTRAL_OFFSET else 0.0
+    ordered = np.flatnonzero(np.abs(trial.delta_c - rest) > _ORDER_TOLERANCE)
+    if ordered.size == 0:
+        raise InputError(f"trial {trial.name!r}: the rudder is never ordered away from rest")
+    return int(ordered[0])
 
 
 def _first_crossing(values: NDArray[np.float64], level: float, start: int) -> float | None:

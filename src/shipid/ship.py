@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
+from shipid.model import ABKOWITZ_40, Model
 from shipid.terms import ADDED_MASS_NAMES, COEFFICIENT_NAMES
 
 _SECTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -91,6 +92,8 @@ class Ship:
     rudder : RudderLimits
     particulars : Mapping[str, float]
         Everything in ``[particulars]`` (L, U0 and the optional breadth, draft, displacement).
+    model : Model
+        The term set and speed scaling the coefficients belong to (:mod:`shipid.model`).
     """
 
     name: str
@@ -104,6 +107,7 @@ class Ship:
     coefficients: Mapping[str, float]
     rudder: RudderLimits
     particulars: Mapping[str, float]
+    model: Model = ABKOWITZ_40
 
     @property
     def mass_matrix(self) -> NDArray[np.float64]:
@@ -122,12 +126,12 @@ class Ship:
         )
 
     def coefficient_vector(self) -> NDArray[np.float64]:
-        """The 40 coefficients as an array, shape (40,), in :data:`~shipid.terms.TERMS` order."""
-        return np.array([self.coefficients[name] for name in COEFFICIENT_NAMES])
+        """The coefficients as an array, shape (n,), in the order of :attr:`model`."""
+        return self.model.vector(self.coefficients, f"ship {self.name!r}: coefficients")
 
     def with_coefficients(self, values: Mapping[str, float]) -> Ship:
         """A copy whose hydrodynamic coefficients named in ``values`` are replaced; masses stay."""
-        unknown = sorted(set(values) - set(COEFFICIENT_NAMES))
+        unknown = sorted(set(values) - set(self.model.coefficient_names))
         if unknown:
             raise InputError(f"unknown coefficient name(s) {', '.join(unknown)}")
         merged = {**self.coefficients, **{k: float(v) for k, v in values.items()}}

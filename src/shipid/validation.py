@@ -9,15 +9,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from shipid.manoeuvres import Manoeuvre, Turning, ZigZag
-from shipid.metrics import trial_metrics
+from shipid.errors import InputError
+from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
+from shipid.metrics import execute_index, trial_metrics, turning_metrics, zigzag_metrics
 from shipid.ship import Ship
-from shipid.simulate import simulate
+from shipid.simulate import initial_state, simulate
 from shipid.trial import Trial
 
 
@@ -100,3 +101,249 @@ def _compare(manoeuvre: Manoeuvre, reference: Trial, predicted: Trial, length: f
         reference_metrics=_metrics(manoeuvre, reference, length),
         predicted_metrics=_metrics(manoeuvre, predicted, length),
     )
+
+
+# --- validation against measured trials ------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MeasuredComparison:
+    """A measured trial and its prediction from the measured initial state and rudder.
+
+    Attributes
+    ----------
+    name : str
+    kind : {"turning", "zigzag"}
+    measured : Trial
+    predicted : Trial or None
+        None when the simulation diverged (``problem`` says why).
+    problem : str or None
+    heading_rmse_deg : float or None
+        Over the first 360 deg of heading change for a turn, the whole record for a zig-zag.
+    metrics : dict
+        ``{name: (measured, predicted)}`` of the IMO metrics (m, deg, fraction).
+    errors : dict
+        ``advance_pct``, ``advance_L``, ... for a turn (predicted minus measured, in % of the
+        measured value and in ship lengths), ``speed_loss_pp`` (percentage points), and
+        ``first_overshoot_deg``, ``second_overshoot_deg`` for a zig-zag.
+    outside_training : tuple of str
+        Where the prediction left the range of states the training trials covered.
+    """
+
+    name: str
+    kind: str
+    measured: Trial
+    predicted: Trial | None
+    problem: str | None
+    heading_rmse_deg: float | None
+    metrics: dict[str, tuple[float | None, float | None]]
+    errors: dict[str, float]
+    outside_training: tuple[str, ...]
+
+
+def approach_speed(trial: Trial) -> float:
+    """Mean surge speed u (m/s) before the first order (the first sample if it is at t0)."""
+    k = execute_index(trial)
+    return float(np.mean(trial.u[: max(k, 1)]))
+
+
+def measured_rudder(trial: Trial) -> RudderSequence:
+    """The trial's commanded rudder as a rudder sequence on its own time axis (from 0)."""
+    changes = np.flatnonzero(np.diff(trial.delta_c)) + 1
+    knots = np.concatenate([[0], changes])
+    return RudderSequence(
+        time=trial.t[knots] - trial.t[0],
+        command=trial.delta_c[knots],
+        name=trial.name or "measured",
+    )
+
+
+def predict_measured(
+    ship: Ship, coefficients: NDArray[np.float64], trial: Trial, *, max_step: float = 0.05
+) -> Trial:
+    """Simulate a measured trial from its measured initial state with its commanded rudder.
+
+    The ship is expanded about the trial's own approach speed (:func:`approach_speed`), the
+    record starts from the measured first sample (position, heading, u, v, r, rudder angle)
+    and the rudder follows the trial's ``delta_c`` through the ship's actuator.  Samples at
+    the trial's own interval from t = 0; raises :class:`InputError` if the simulation diverges.
+    """
+    own = replace(ship, U0=approach_speed(trial))
+    interval = trial.sample_interval
+    predicted = simulate(
+        own,
+        measured_rudder(trial),
+        duration=len(trial) * interval,
+        rate=1.0 / interval,
+        coefficients=coefficients,
+        initial=initial_state(trial, own),
+        max_step=max_step,
+    )
+    assert isinstance(predicted, Trial)
+    return predicted
+
+
+def compare_measured(
+    ship: Ship,
+    coefficients: NDArray[np.float64],
+    trials: Sequence[Trial],
+    envelope: StateEnvelope | None = None,
+) -> list[MeasuredComparison]:
+    """Predict each measured trial (:func:`predict_measured`) and compare it with the record.
+
+    A turn is judged up to its second order (the pull-out that ends it), a zig-zag over its
+    whole record.  A divergent prediction is reported, not raised.
+    """
+    return [_compare_measured(ship, coefficients, trial, envelope) for trial in trials]
+
+
+def _compare_measured(
+    ship: Ship,
+    coefficients: NDArray[np.float64],
+    trial: Trial,
+    envelope: StateEnvelope | None,
+) -> MeasuredComparison:
+    stop = _turn_end(trial)
+    kind = "turning" if stop is not None else "zigzag"
+    try:
+        predicted: Trial | None = predict_measured(ship, coefficients, trial)
+        problem = None
+    except InputError as err:
+        predicted, problem = None, str(err)
+    measured_part, predicted_part = trial, predicted
+    if stop is not None:
+        measured_part = _head(trial, stop)
+        predicted_part = None if predicted is None else _head(predicted, stop)
+    measured_metrics = _measured_metrics(measured_part, kind)
+    predicted_metrics = {} if predicted_part is None else _measured_metrics(predicted_part, kind)
+    metrics = {key: (value, predicted_metrics.get(key)) for key, value in measured_metrics.items()}
+    return MeasuredComparison(
+        name=trial.name,
+        kind=kind,
+        measured=trial,
+        predicted=predicted,
+        problem=problem,
+        heading_rmse_deg=(
+            None if predicted_part is None else _heading_rmse(measured_part, predicted_part, kind)
+        ),
+        metrics=metrics,
+        errors=_errors(metrics, kind, ship.L),
+        outside_training=(
+            () if envelope is None or predicted is None else envelope.outside(predicted, ship)
+        ),
+    )
+
+
+def _turn_end(trial: Trial) -> int | None:
+    """End of the turn (the next order, e.g. a pull-out) of a turning trial; None: a zig-zag.
+
+    A trial is a turn if its first order is held until the heading has changed by 180 deg.
+    """
+    start = execute_index(trial)
+    later = np.flatnonzero(np.diff(trial.delta_c[start:])) + start + 1
+    change = np.abs(np.unwrap(trial.psi) - trial.psi[start])
+    if later.size == 0:
+        return len(trial)
+    return int(later[0]) if change[later[0]] >= math.pi else None
+
+
+def _head(trial: Trial, stop: int) -> Trial:
+    return Trial(trial.data[:stop], name=trial.name)
+
+
+def _measured_metrics(trial: Trial, kind: str) -> dict[str, float | None]:
+    """The IMO metrics compared for a measured trial (m, deg, fraction)."""
+    if kind == "zigzag":
+        zz = zigzag_metrics(trial)
+        return {
+            "first_overshoot_deg": zz.first_overshoot_deg,
+            "second_overshoot_deg": zz.second_overshoot_deg,
+            "time_to_second_execute_s": zz.time_to_second_execute_s,
+        }
+    turn = turning_metrics(trial)
+    return {
+        "advance_m": turn.advance_m,
+        "transfer_m": turn.transfer_m,
+        "tactical_diameter_m": turn.tactical_diameter_m,
+        "speed_loss": _speed_loss_after_full_circle(trial),
+    }
+
+
+def _speed_loss_after_full_circle(trial: Trial) -> float | None:
+    """1 - U / U_approach when the heading has changed by 360 deg (fraction); None if never."""
+    start = execute_index(trial)
+    change = np.abs(np.unwrap(trial.psi) - trial.psi[start])
+    full = np.flatnonzero(change >= 2 * math.pi)
+    if full.size == 0:
+        return None
+    return 1.0 - float(trial.U[full[0]]) / float(trial.U[start])
+
+
+def _heading_rmse(measured: Trial, predicted: Trial, kind: str) -> float:
+    """RMS heading difference, deg: over the first 360 deg of a turn, else the whole record."""
+    error = np.unwrap(predicted.psi) - np.unwrap(measured.psi)
+    if kind == "turning":
+        start = execute_index(measured)
+        change = np.abs(np.unwrap(measured.psi) - measured.psi[start])
+        beyond = np.flatnonzero(change >= 2 * math.pi)
+        error = error[: beyond[0] if beyond.size else len(error)]
+    return math.degrees(float(np.sqrt(np.mean(error**2))))
+
+
+def _errors(
+    metrics: dict[str, tuple[float | None, float | None]], kind: str, length: float
+) -> dict[str, float]:
+    """Predicted minus measured: % and ship lengths for distances, pp for speed loss, deg."""
+    errors: dict[str, float] = {}
+    for key, (measured, predicted) in metrics.items():
+        if measured is None or predicted is None:
+            continue
+        if key.endswith("_m"):
+            name = key.removesuffix("_m")
+            errors[f"{name}_pct"] = 100.0 * (predicted - measured) / abs(measured)
+            errors[f"{name}_L"] = (predicted - measured) / length
+        elif key == "speed_loss":
+            errors["speed_loss_pp"] = 100.0 * (predicted - measured)
+        elif key.endswith("_deg"):
+            errors[key] = predicted - measured
+    return errors
+
+
+@dataclass(frozen=True)
+class StateEnvelope:
+    """The range of primed states (u', v', r', delta) the training trials covered.
+
+    Attributes
+    ----------
+    low, high : ndarray, shape (4,)
+        Smallest and largest u', v', r' and delta (rad) over the training samples.
+    """
+
+    low: NDArray[np.float64]
+    high: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, ship: Ship, trials: Sequence[Trial]) -> StateEnvelope:
+        """The envelope of ``trials``, each primed about its own approach speed."""
+        primed = np.vstack([_primed(ship, trial) for trial in trials])
+        return cls(primed.min(axis=0), primed.max(axis=0))
+
+    def outside(self, trial: Trial, ship: Ship, margin: float = 0.1) -> tuple[str, ...]:
+        """One message per variable that leaves the envelope by more than ``margin`` of its span."""
+        primed = _primed(ship, trial)
+        span = self.high - self.low
+        messages = []
+        for k, name in enumerate(("u'", "v'", "r'", "delta")):
+            low, high = float(primed[:, k].min()), float(primed[:, k].max())
+            if low < self.low[k] - margin * span[k] or high > self.high[k] + margin * span[k]:
+                messages.append(
+                    f"{name} spans [{low:.3g}, {high:.3g}] where the training trials covered "
+                    f"[{self.low[k]:.3g}, {self.high[k]:.3g}]"
+                )
+        return tuple(messages)
+
+
+def _primed(ship: Ship, trial: Trial) -> NDArray[np.float64]:
+    """Samples of (u', v', r', delta) of a trial about its own approach speed, shape (n, 4)."""
+    up, vp, rp, _ = ship.model.primes(trial.u, trial.v, trial.r, approach_speed(trial), ship.L)
+    return np.column_stack([up, vp, rp, trial.delta])

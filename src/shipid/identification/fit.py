@@ -126,6 +126,7 @@ def fit_problem(
         settings=used,
         diagnostics=diagnostics,
         ship=ship.name if ship else "",
+        model=problem.model,
     )
 
 

@@ -1,18 +1,18 @@
 """The regression problem of the paper's eqs. (9)-(15), built from trials and a ship.
 
-For each equation the feature matrix has one column per term of :data:`shipid.terms.TERMS`
-(column ``u'^a v'^b r'^c delta^d`` for the exponents ``Term.powers``), named after its
-coefficient, and the targets are the left-hand sides of eqs. (9)-(11)::
+For each equation the feature matrix has one column per term of the ship's model
+(:mod:`shipid.model`; column ``u'^a v'^b r'^c delta^d`` for the exponents ``Term.powers``),
+named after its coefficient, and the targets are the left-hand sides of eqs. (9)-(11)::
 
-    X:  m11 u'dot                      u'dot = (du/dt) L / U^2
-    Y:  m22 v'dot + m23 r'dot          v'dot = (dv/dt) L / U^2
-    N:  m32 v'dot + m33 r'dot          r'dot = (dr/dt) L^2 / U^2
+    X:  m11 u'dot                      u'dot = (du/dt) L / U_nd^2
+    Y:  m22 v'dot + m23 r'dot          v'dot = (dv/dt) L / U_nd^2
+    N:  m32 v'dot + m33 r'dot          r'dot = (dr/dt) L^2 / U_nd^2
 
 with the mass matrix ``m`` of :attr:`shipid.ship.Ship.mass_matrix` (the "known beforehand"
-masses and added masses) and everything nondimensionalised by the instantaneous speed
-``U = sqrt(u^2 + v^2)``, computed from the same (measured or smoothed) ``u`` and ``v`` as the
-features; the trial's ``U`` column is not used.  ``u'`` is the perturbation
-``(u - U0) / U``.  Accelerations are estimated trial by trial
+masses and added masses) and everything nondimensionalised by the model's speed U_nd: the
+instantaneous ``U = sqrt(u^2 + v^2)`` (computed from the same measured or smoothed ``u`` and
+``v`` as the features; the trial's ``U`` column is not used) or the approach speed U0.
+``u'`` is the perturbation ``(u - U0) / U_nd``.  Accelerations are estimated trial by trial
 (:mod:`shipid.identification.derivatives`), so no difference ever spans two trials; the rows of
 all trials are then stacked, and :attr:`RegressionProblem.trial_index` says which trial each
 row came from.
@@ -30,8 +30,9 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
+from shipid.model import ABKOWITZ_40, Model
 from shipid.ship import Ship
-from shipid.terms import EQUATIONS, terms_of
+from shipid.terms import EQUATIONS, Term
 from shipid.trial import Trial, check_trial_data
 
 SAMPLING_TOLERANCE = 1e-6
@@ -41,25 +42,26 @@ _DIFFERENTIATED = ("u", "v", "r")
 
 
 def feature_matrix(
-    equation: str,
+    terms: Sequence[Term],
     up: NDArray[np.float64],
     vp: NDArray[np.float64],
     rp: NDArray[np.float64],
     delta: NDArray[np.float64],
 ) -> NDArray[np.float64]:
-    """The columns of eq. (13), (14) or (15): one monomial per term of ``equation``.
+    """The columns of eq. (13), (14) or (15): one monomial per term of one equation.
 
     Parameters
     ----------
-    equation : {"X", "Y", "N"}
+    terms : sequence of Term
+        One equation's terms (:meth:`shipid.model.Model.terms_of`).
     up, vp, rp : ndarray, shape (n,)
-        u' = (u - U0)/U, v' = v/U, r' = r L/U.
+        u', v', r' (:meth:`shipid.model.Model.primes`).
     delta : ndarray, shape (n,)
         Rudder angle, rad.
 
     Returns
     -------
-    ndarray, shape (n, len(terms_of(equation)))
+    ndarray, shape (n, len(terms))
     """
     variables = (up, vp, rp, delta)
     return np.column_stack(
@@ -68,7 +70,7 @@ def feature_matrix(
                 (x**p for x, p in zip(variables, term.powers, strict=True) if p),
                 start=np.ones_like(up),
             )
-            for term in terms_of(equation)
+            for term in terms
         ]
     )
 
@@ -91,6 +93,8 @@ class RegressionProblem:
         Name of each trial.
     derivative : str
         Description of the acceleration estimator used.
+    model : Model
+        The ship's model the columns belong to.
     """
 
     features: Mapping[str, NDArray[np.float64]]
@@ -99,6 +103,7 @@ class RegressionProblem:
     trial_index: NDArray[np.int64]
     trial_names: tuple[str, ...]
     derivative: str
+    model: Model = ABKOWITZ_40
 
     def select(self, trials: Sequence[int]) -> RegressionProblem:
         """The problem of some of its trials only (positions in :attr:`trial_names`), renumbered
@@ -162,7 +167,10 @@ def _column_norms(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def build_problem(
-    trials: Trial | Sequence[Trial], ship: Ship, derivative: str | DerivativeEstimator = "central4"
+    trials: Trial | Sequence[Trial],
+    ship: Ship,
+    derivative: str | DerivativeEstimator = "central4",
+    approach_speeds: Sequence[float] | None = None,
 ) -> RegressionProblem:
     """Build the regression problem of eqs. (9)-(15) from one or more trials.
 
@@ -171,9 +179,15 @@ def build_problem(
     trials : Trial or sequence of Trial
         Uniformly sampled records, SI units and radians (``u`` the total surge speed).
     ship : Ship
-        Supplies L (m), U0 (m/s) and the mass matrix; its coefficients are not used.
+        Supplies L (m), U0 (m/s), the mass matrix and the model (terms, speed scaling); its
+        coefficients are not used.
     derivative : str or DerivativeEstimator
         A name of :data:`~shipid.identification.derivatives.DERIVATIVES` or an estimator.
+    approach_speeds : sequence of float, optional
+        Each trial's approach speed U0 (m/s) about which u' is taken (and which primes the
+        variables under the reference scaling); default ``ship.U0`` for every trial.  Measured
+        trials that start at slightly different speeds pass their own
+        (:func:`shipid.validation.approach_speed`).
 
     Raises
     ------
@@ -186,14 +200,21 @@ def build_problem(
     trials = [trials] if isinstance(trials, Trial) else list(trials)
     if not trials:
         raise InputError("no trials given")
+    speeds = [ship.U0] * len(trials) if approach_speeds is None else list(approach_speeds)
+    if len(speeds) != len(trials) or not all(math.isfinite(s) and s > 0 for s in speeds):
+        raise InputError(f"need one positive approach speed per trial, got {speeds}")
     estimator = derivative_estimator(derivative) if isinstance(derivative, str) else derivative
     mass = _mass_matrix(ship)
     labels = tuple(trial.name or f"trial {i}" for i, trial in enumerate(trials))
     for trial, label in zip(trials, labels, strict=True):
         _check_trial(trial, label, estimator.min_samples)
-    parts = [_trial_rows(trial, ship, mass, estimator) for trial in trials]
+    parts = [
+        _trial_rows(trial, ship, speed, mass, estimator)
+        for trial, speed in zip(trials, speeds, strict=True)
+    ]
     n_rows = sum(len(part[2]) for part in parts)
-    widest = max(len(terms_of(eq)) for eq in EQUATIONS)
+    model = ship.model
+    widest = max(len(model.terms_of(eq)) for eq in EQUATIONS)
     if n_rows < widest:
         raise InputError(
             f"{n_rows} usable samples for {widest} coefficients per equation: too few to identify"
@@ -201,15 +222,20 @@ def build_problem(
     return RegressionProblem(
         features={eq: np.vstack([part[0][eq] for part in parts]) for eq in EQUATIONS},
         targets={eq: np.concatenate([part[1][eq] for part in parts]) for eq in EQUATIONS},
-        column_names={eq: tuple(t.name for t in terms_of(eq)) for eq in EQUATIONS},
+        column_names={eq: tuple(t.name for t in model.terms_of(eq)) for eq in EQUATIONS},
         trial_index=np.concatenate([np.full(len(part[2]), i) for i, part in enumerate(parts)]),
         trial_names=labels,
         derivative=describe(estimator),
+        model=model,
     )
 
 
 def _trial_rows(
-    trial: Trial, ship: Ship, mass: NDArray[np.float64], estimator: DerivativeEstimator
+    trial: Trial,
+    ship: Ship,
+    approach_speed: float,
+    mass: NDArray[np.float64],
+    estimator: DerivativeEstimator,
 ) -> tuple[dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]], NDArray[np.int64]]:
     """Features and targets (per equation) of one trial, and the kept sample indices."""
     channels = getattr(estimator, "channels", _DIFFERENTIATED)
@@ -217,11 +243,10 @@ def _trial_rows(
     estimate = estimator(signals, _time_step(trial))
     u, v, r = estimate.values.T
     du, dv, dr = estimate.rates.T
-    speed_squared = u * u + v * v
-    speed = np.sqrt(speed_squared)
-    length = ship.L
-    up, vp, rp = (u - ship.U0) / speed, v / speed, r * length / speed
+    length, model = ship.L, ship.model
+    up, vp, rp, speed = model.primes(u, v, r, approach_speed, length)
     delta = trial.delta[estimate.kept]
+    speed_squared = speed * speed
     udot = du * length / speed_squared
     vdot = dv * length / speed_squared
     rdot = dr * length**2 / speed_squared
@@ -230,7 +255,7 @@ def _trial_rows(
         "Y": mass[1, 1] * vdot + mass[1, 2] * rdot,
         "N": mass[2, 1] * vdot + mass[2, 2] * rdot,
     }
-    features = {eq: feature_matrix(eq, up, vp, rp, delta) for eq in EQUATIONS}
+    features = {eq: feature_matrix(model.terms_of(eq), up, vp, rp, delta) for eq in EQUATIONS}
     return features, targets, estimate.kept
 
 

@@ -30,8 +30,9 @@ import pandas as pd
 
 from shipid.errors import InputError
 from shipid.files import atomic_output
+from shipid.model import ABKOWITZ_40, Model
 from shipid.ship import read_coefficient_document
-from shipid.terms import COEFFICIENT_NAMES, EQUATIONS, TERMS
+from shipid.terms import EQUATIONS
 
 TABLE_UNIT = 1e-5
 """Values in the Markdown tables are in units of 1e-5, as in the paper."""
@@ -45,12 +46,12 @@ _TITLES = {
 
 @dataclass(frozen=True)
 class IdentifiedCoefficients:
-    """The 40 identified coefficients with their provenance.
+    """The identified coefficients of a model with their provenance.
 
     Attributes
     ----------
     values : Mapping[str, float]
-        Identified nondimensional value of every name in :data:`~shipid.terms.COEFFICIENT_NAMES`.
+        Identified nondimensional value of every coefficient name of ``model``.
     reference : Mapping[str, float]
         Known values to compare with (e.g. the ship file's); may be empty.
     method : str
@@ -58,6 +59,8 @@ class IdentifiedCoefficients:
     diagnostics : Mapping[str, Any]
     ship : str
         Name of the ship the reference comes from.
+    model : Model
+        The term set and speed scaling the values belong to.
     """
 
     values: Mapping[str, float]
@@ -66,21 +69,22 @@ class IdentifiedCoefficients:
     settings: Mapping[str, Any] = field(default_factory=dict)
     diagnostics: Mapping[str, Any] = field(default_factory=dict)
     ship: str = ""
+    model: Model = ABKOWITZ_40
 
     def __post_init__(self) -> None:
-        missing = [name for name in COEFFICIENT_NAMES if name not in self.values]
+        missing = [name for name in self.model.coefficient_names if name not in self.values]
         if missing:
             raise InputError(f"identified coefficients lack {', '.join(missing)}")
 
     def vector(self) -> np.ndarray:
-        """The identified values in :data:`~shipid.terms.TERMS` order, shape (40,)."""
-        return np.array([self.values[name] for name in COEFFICIENT_NAMES])
+        """The identified values in the model's order, shape (n_coefficients,)."""
+        return self.model.vector(self.values, "identified coefficients")
 
     def to_frame(self) -> pd.DataFrame:
         """One row per coefficient (paper order): ``equation, identified, reference,
         abs_error, rel_error_pct`` indexed by name; NaN where there is no reference."""
         rows = []
-        for term in TERMS:
+        for term in self.model.terms:
             value = self.values[term.name]
             reference = self.reference.get(term.name, math.nan)
             error = value - reference
@@ -156,9 +160,10 @@ class IdentifiedCoefficients:
     def to_json(self) -> str:
         """The JSON document described in the module docstring (non-finite numbers as null)."""
         document = {
-            "coefficients": {name: self.values[name] for name in COEFFICIENT_NAMES},
-            "reference": {name: self.reference.get(name) for name in COEFFICIENT_NAMES},
+            "coefficients": {name: self.values[name] for name in self.model.coefficient_names},
+            "reference": {name: self.reference.get(name) for name in self.model.coefficient_names},
             "ship": self.ship,
+            "model": self.model.describe(),
             "method": self.method,
             "settings": dict(self.settings),
             "diagnostics": dict(self.diagnostics),
