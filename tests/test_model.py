@@ -96,3 +96,11 @@ def test_primes_of_both_scalings():
     np.testing.assert_allclose(up, [-0.5, 0.0])
     np.testing.assert_allclose(vp, [3 / 8, 0.0])
     np.testing.assert_allclose(rp, [10 / 8, 0.0])
+
+
+def test_spec_round_trip_gives_the_registered_or_an_equal_custom_model():
+    assert model_from_spec(ABKOWITZ_REFERENCE.to_spec()) is ABKOWITZ_REFERENCE
+    custom = model_from_spec({"drop": ["Xuuu", "Y0"], "speed_scaling": "reference"})
+    again = model_from_spec(custom.to_spec())
+    assert again.coefficient_names == custom.coefficient_names
+    assert again.speed_scaling == "reference"

@@ -169,6 +169,14 @@ class Model:
         equation = np.array([EQUATIONS.index(t.equation) for t in self.terms], dtype=np.int64)
         return powers, equation
 
+    def to_spec(self) -> dict[str, Any]:
+        """``{name, speed_scaling, terms}``: what :func:`model_from_spec` reads back."""
+        return {
+            "name": self.name,
+            "speed_scaling": self.speed_scaling,
+            "terms": list(self.coefficient_names),
+        }
+
     def describe(self) -> str:
         counts = ", ".join(f"{len(self.terms_of(eq))} {eq}" for eq in EQUATIONS)
         return f"{self.name} ({counts} terms, {self.speed_scaling} speed scaling)"
@@ -209,13 +217,18 @@ def model_from_spec(spec: str | Mapping[str, Any], origin: str = "ship file") ->
 
     The table form is ``{base = NAME, terms = [...], drop = [...], speed_scaling = ...}``:
     ``terms`` lists the coefficient names (replacing the base's), ``drop`` removes names from
-    the base, ``speed_scaling`` overrides it; every key is optional but at least one is given.
+    the base, ``speed_scaling`` overrides it; every key is optional.  The form
+    :meth:`Model.to_spec` writes (``name`` with the registered terms) gives the registered model.
     """
     if isinstance(spec, str):
         return get_model(spec)
+    if isinstance(spec, Mapping) and spec.get("name") in MODELS:
+        registered = MODELS[str(spec["name"])]
+        if registered.to_spec() == {**registered.to_spec(), **spec}:
+            return registered
     if not isinstance(spec, Mapping):
         raise InputError(f"{origin}: model must be a name or a table, got {spec!r}")
-    allowed = {"base", "terms", "drop", "speed_scaling", "description"}
+    allowed = {"name", "base", "terms", "drop", "speed_scaling", "description"}
     unknown = sorted(set(spec) - allowed)
     if unknown:
         raise InputError(

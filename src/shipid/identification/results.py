@@ -30,7 +30,7 @@ import pandas as pd
 
 from shipid.errors import InputError
 from shipid.files import atomic_output
-from shipid.model import ABKOWITZ_40, Model
+from shipid.model import ABKOWITZ_40, Model, model_from_spec
 from shipid.ship import read_coefficient_document
 from shipid.terms import EQUATIONS
 
@@ -163,7 +163,7 @@ class IdentifiedCoefficients:
             "coefficients": {name: self.values[name] for name in self.model.coefficient_names},
             "reference": {name: self.reference.get(name) for name in self.model.coefficient_names},
             "ship": self.ship,
-            "model": self.model.describe(),
+            "model": self.model.to_spec(),
             "method": self.method,
             "settings": dict(self.settings),
             "diagnostics": dict(self.diagnostics),
@@ -190,6 +190,7 @@ class IdentifiedCoefficients:
             settings=document.get("settings", {}),
             diagnostics=document.get("diagnostics", {}),
             ship=document.get("ship", ""),
+            model=model_from_spec(document.get("model", ABKOWITZ_40.name), str(path)),
         )
 
 
