@@ -1,12 +1,51 @@
 """Ships as data: the TOML ship file, its validation and the :class:`Ship` it loads into.
 
-A ship file has the top-level keys ``name`` and ``source`` and the tables ``[particulars]``
-(``L`` in m, ``U0`` in m/s, optionally ``breadth``, ``draft`` in m and ``displacement`` in m^3),
-``[mass]`` (``m``, ``Iz``, ``xG``: nondimensional prime system), ``[added_mass]`` (``Xudot``,
-``Yvdot``, ``Yrdot``, ``Nvdot``, ``Nrdot``), ``[rudder]`` (``max_angle_deg``,
-``max_rate_deg_s``, ``time_constant_s``) and ``[coefficients]`` (the 40 names of
-:data:`shipid.terms.COEFFICIENT_NAMES`, nondimensional values, *not* in units of 1e-5).
-The packaged Mariner (``src/shipid/ships/mariner.toml``) is the worked example.
+A ship file has the top-level keys ``name``, ``source`` and optionally ``model`` (the name of
+the manoeuvring model, default ``"abkowitz-40"``), and the tables
+
+* ``[particulars]``: ``L`` (m, length between perpendiculars), ``U0`` (m/s, approach speed),
+  optionally ``breadth``, ``draft`` (m) and ``displacement`` (m^3);
+* ``[mass]``: ``units = "prime"`` (the default) with ``m``, ``Iz``, ``xG`` in the prime system,
+  or ``units = "dimensional"`` with ``rho`` (kg/m^3), ``xG`` (m), the mass as ``mass`` (kg)
+  and/or ``rho`` times ``particulars.displacement``, and exactly one of ``kzz`` (m),
+  ``kzz_over_L`` or ``Iz`` (kg m^2), about the point ``inertia_about`` (``"G"``, the default,
+  or ``"midship"``);
+* ``[added_mass]``: ``units = "prime"`` (the default) with the derivatives ``Xudot``,
+  ``Yvdot``, ``Yrdot``, ``Nvdot``, ``Nrdot``, or ``units = "mmg"`` with the added masses
+  ``mx``, ``my``, ``Jz`` of the MMG standard (needs ``particulars.draft``);
+* ``[rudder]``: ``max_angle_deg``, ``max_rate_deg_s``, ``time_constant_s`` and optionally
+  ``starboard_sign``;
+* ``[coefficients]``, optional: all 40 names of :data:`shipid.terms.COEFFICIENT_NAMES` or
+  none (a ship whose coefficients are to be identified); nondimensional values, *not* in
+  units of 1e-5.
+
+Conventions of the conversion to shipid's prime system (``docs/ship_files.md`` has examples):
+
+* Body axes at midship (half Lpp): x forward, y to starboard; shipid's equations of motion are
+  written about this origin, so the prime ``Iz`` is the yaw moment of inertia **about
+  midship**. ``xG`` is the longitudinal centre of gravity measured from midship, positive
+  forward (m in dimensional units, x'G = xG / L in prime).
+* Prime system: m' = m / (0.5 rho L^3), I'z = Iz / (0.5 rho L^5), x'G = xG / L.
+* Dimensional mass: m = ``mass``, or rho times ``particulars.displacement``; when both are
+  given they must agree within :data:`MASS_TOLERANCE`.
+* Yaw inertia: Iz = m kzz^2 (``kzz_over_L`` is kzz / L) or ``Iz`` as given, about
+  ``inertia_about``. About ``"G"`` (the naval architect's usual radius of gyration) it is moved
+  to midship by the parallel axis theorem, Iz_midship = Iz_G + m xG^2; about ``"midship"`` it
+  is taken as it is (and must exceed m xG^2).
+* Added-mass signs: the derivatives are negative for positive added masses,
+  Xudot = -m_x, Yvdot = -m_y, Nrdot = -J_z (each in the prime system).
+* MMG added masses (Yasukawa & Yoshimura 2015) are nondimensionalised by 0.5 rho L^2 d
+  (m'x, m'y) and 0.5 rho L^4 d (J'z), d the draft, so in the prime system
+  Xudot' = -m'x d/L, Yvdot' = -m'y d/L, Nrdot' = -J'z d/L. J_z is the added moment of inertia
+  about midship (the MMG equations are written there). The MMG standard gives no cross
+  added masses: Yrdot = Nvdot = 0.
+* ``starboard_sign`` (+1 or -1) is the sign of the model's rudder angle delta that turns the
+  ship to starboard (heading increasing, r > 0). Without it the sign is sign(Nd) (the yaw
+  moment Nd delta must be positive); a file must give it when it has no ``[coefficients]``,
+  and it must agree with Nd when it has.
+
+The packaged Mariner (``ships/mariner.toml``, prime units) and KVLCC2 (``ships/kvlcc2.toml``,
+dimensional and MMG inputs, no coefficients) are the worked examples.
 """
 
 from __future__ import annotations
@@ -28,15 +67,28 @@ from numpy.typing import NDArray
 from shipid.errors import InputError
 from shipid.terms import ADDED_MASS_NAMES, COEFFICIENT_NAMES
 
-_SECTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    # table: (required keys, optional keys)
-    "particulars": (("L", "U0"), ("breadth", "draft", "displacement")),
-    "mass": (("m", "Iz", "xG"), ()),
-    "added_mass": (ADDED_MASS_NAMES, ()),
-    "rudder": (("max_angle_deg", "max_rate_deg_s", "time_constant_s"), ()),
-    "coefficients": (COEFFICIENT_NAMES, ()),
+DEFAULT_MODEL = "abkowitz-40"
+MASS_TOLERANCE = 1e-3
+"""Largest relative difference allowed between ``mass`` and rho times the displacement."""
+
+_Layout = tuple[tuple[str, ...], tuple[str, ...]]  # a table's (required, optional) keys
+_PARTICULARS: _Layout = (("L", "U0"), ("breadth", "draft", "displacement"))
+_RUDDER: _Layout = (("max_angle_deg", "max_rate_deg_s", "time_constant_s"), ("starboard_sign",))
+_COEFFICIENTS: _Layout = (COEFFICIENT_NAMES, ())
+_INERTIA_KEYS = ("kzz", "kzz_over_L", "Iz")
+# the forms of [mass] and [added_mass], chosen by their key `units`
+_MASS: dict[str, _Layout] = {
+    "prime": (("m", "Iz", "xG"), ("units",)),
+    "dimensional": (("rho", "xG"), ("units", "mass", *_INERTIA_KEYS, "inertia_about")),
 }
-_TOP_LEVEL = ("name", "source")
+_ADDED_MASS: dict[str, _Layout] = {
+    "prime": (ADDED_MASS_NAMES, ("units",)),
+    "mmg": (("mx", "my", "Jz"), ("units",)),
+}
+_TOP_LEVEL = ("name", "source", "model", "particulars", "mass", "added_mass", "rudder")
+_TOP_LEVEL_OPTIONAL = ("coefficients",)
+_TEXT = {"units", "inertia_about"}
+_INERTIA_POINTS = ("G", "midship")
 _POSITIVE = {
     "L",
     "U0",
@@ -45,10 +97,15 @@ _POSITIVE = {
     "displacement",
     "m",
     "Iz",
+    "rho",
+    "mass",
+    "kzz",
+    "kzz_over_L",
     "max_angle_deg",
     "max_rate_deg_s",
     "time_constant_s",
 }
+_NON_NEGATIVE = {"mx", "my", "Jz"}
 
 
 @dataclass(frozen=True)
@@ -83,14 +140,19 @@ class Ship:
     U0 : float
         Nominal approach speed, m/s; the Taylor expansion is about u = U0, v = r = delta = 0.
     m, Iz, xG : float
-        m' = m / (0.5 rho L^3), I'z = Iz / (0.5 rho L^5), x'G = xG / L.
+        m' = m / (0.5 rho L^3), I'z = Iz / (0.5 rho L^5) about midship, x'G = xG / L.
     added_mass : Mapping[str, float]
         ``Xudot, Yvdot, Yrdot, Nvdot, Nrdot`` (prime system).
     coefficients : Mapping[str, float]
-        The 40 hydrodynamic coefficients keyed by :data:`shipid.terms.COEFFICIENT_NAMES`.
+        The 40 hydrodynamic coefficients keyed by :data:`shipid.terms.COEFFICIENT_NAMES`, or
+        empty for a ship whose coefficients are unknown (:attr:`has_coefficients`).
     rudder : RudderLimits
     particulars : Mapping[str, float]
         Everything in ``[particulars]`` (L, U0 and the optional breadth, draft, displacement).
+    model_name : str
+        Name of the manoeuvring model the coefficients belong to (``"abkowitz-40"``).
+    starboard_sign : float or None
+        The ship file's ``[rudder] starboard_sign`` (+1 or -1), None when it infers it from Nd.
     """
 
     name: str
@@ -104,6 +166,8 @@ class Ship:
     coefficients: Mapping[str, float]
     rudder: RudderLimits
     particulars: Mapping[str, float]
+    model_name: str = DEFAULT_MODEL
+    starboard_sign: float | None = None
 
     @property
     def mass_matrix(self) -> NDArray[np.float64]:
@@ -121,38 +185,73 @@ class Ship:
             ]
         )
 
+    @property
+    def has_coefficients(self) -> bool:
+        """Whether the ship has its hydrodynamic coefficients (False: to be identified)."""
+        return bool(self.coefficients)
+
     def coefficient_vector(self) -> NDArray[np.float64]:
-        """The 40 coefficients as an array, shape (40,), in :data:`~shipid.terms.TERMS` order."""
+        """The 40 coefficients as an array, shape (40,), in :data:`~shipid.terms.TERMS` order.
+
+        Raises
+        ------
+        InputError
+            If the ship has no coefficients.
+        """
+        if not self.has_coefficients:
+            raise InputError(
+                f"ship {self.name!r} has no coefficients; identify them or give --coefficients"
+            )
         return np.array([self.coefficients[name] for name in COEFFICIENT_NAMES])
 
     def with_coefficients(self, values: Mapping[str, float]) -> Ship:
-        """A copy whose hydrodynamic coefficients named in ``values`` are replaced; masses stay."""
+        """A copy whose hydrodynamic coefficients named in ``values`` are replaced; masses stay.
+
+        A ship without coefficients needs all 40 (a partial set stays an error).
+        """
         unknown = sorted(set(values) - set(COEFFICIENT_NAMES))
         if unknown:
             raise InputError(f"unknown coefficient name(s) {', '.join(unknown)}")
         merged = {**self.coefficients, **{k: float(v) for k, v in values.items()}}
-        return replace(self, coefficients=MappingProxyType(merged))
+        missing = [name for name in COEFFICIENT_NAMES if name not in merged]
+        if missing:
+            raise InputError(
+                f"ship {self.name!r} has no coefficients of its own: give all "
+                f"{len(COEFFICIENT_NAMES)}, missing {', '.join(missing)}"
+            )
+        ordered = {name: merged[name] for name in COEFFICIENT_NAMES}
+        return replace(self, coefficients=MappingProxyType(ordered))
 
     def starboard_rudder_sign(self) -> float:
         """Sign of the model's delta that turns the ship to starboard (heading increasing, r > 0).
 
-        A rudder angle delta gives a yaw moment Nd * delta, so starboard needs
-        delta of sign ``sign(Nd)``: for the Mariner (Nd < 0) a starboard turn is delta < 0.
+        The ship file's ``[rudder] starboard_sign`` if it gives one; otherwise, as a rudder
+        angle delta gives a yaw moment Nd * delta, ``sign(Nd)``: for the Mariner (Nd < 0) a
+        starboard turn is delta < 0.
         """
-        return math.copysign(1.0, self.coefficients["Nd"])
+        if self.starboard_sign is not None:
+            return self.starboard_sign
+        nd = self.coefficients.get("Nd", 0.0)
+        if nd == 0:
+            raise InputError(
+                f"ship {self.name!r}: the starboard rudder sign is unknown "
+                "(no [rudder] starboard_sign and no nonzero coefficient Nd)"
+            )
+        return math.copysign(1.0, nd)
 
 
-BUILTIN_SHIPS: tuple[str, ...] = ("mariner",)
+BUILTIN_SHIPS: tuple[str, ...] = ("mariner", "kvlcc2")
 
 
 def load_ship(ship: str | Path) -> Ship:
-    """Load a packaged ship by name (``"mariner"``) or a user's ship file by path.
+    """Load a packaged ship by name (``"mariner"``, ``"kvlcc2"``) or a user's ship file by path.
 
     Raises
     ------
     InputError
         If the name is unknown, the file is missing, or any key is missing, unknown,
-        duplicated or not a finite number; the message names the key and the file.
+        duplicated, not a finite number or inconsistent with another; the message names the
+        key and the file.
     """
     if isinstance(ship, str) and ship.lower() in BUILTIN_SHIPS:
         resource = resources.files("shipid.ships") / f"{ship.lower()}.toml"
@@ -174,50 +273,217 @@ def parse_ship(text: str, origin: str = "<string>") -> Ship:
         duplicate = _find_duplicate_key(text)
         detail = f"duplicated key {duplicate!r}" if duplicate else f"invalid TOML: {err}"
         raise InputError(f"{origin}: {detail}") from None
-    unknown = sorted(set(document) - set(_TOP_LEVEL) - set(_SECTIONS))
+    unknown = sorted(set(document) - set(_TOP_LEVEL) - set(_TOP_LEVEL_OPTIONAL))
     if unknown:
         raise InputError(f"{origin}: unknown key(s) {', '.join(unknown)}")
-    for key in _TOP_LEVEL:
-        if not isinstance(document.get(key), str):
-            raise InputError(f"{origin}: key {key!r} must be given as a string")
-    tables = {section: _read_section(document, section, origin) for section in _SECTIONS}
-    particulars, mass, rudder = tables["particulars"], tables["mass"], tables["rudder"]
+    for key in ("name", "source", "model"):
+        value = document.get(key, DEFAULT_MODEL if key == "model" else None)
+        if not isinstance(value, str) or (key == "model" and not value.strip()):
+            raise InputError(f"{origin}: key {key!r} must be given as a non-empty string")
+    particulars, _ = _read_table(document, "particulars", _PARTICULARS, origin)
+    rudder, _ = _read_table(document, "rudder", _RUDDER, origin)
+    coefficients = (
+        _read_table(document, "coefficients", _COEFFICIENTS, origin)[0]
+        if "coefficients" in document
+        else {}
+    )
+    mass_units, mass, mass_texts = _read_form(document, "mass", _MASS, origin)
+    about = mass_texts.get("inertia_about", "G")
+    m, Iz, xG = _prime_mass(mass_units, mass, about, particulars, origin)
+    added_units, added, _ = _read_form(document, "added_mass", _ADDED_MASS, origin)
     return Ship(
         name=document["name"],
         source=document["source"],
         L=particulars["L"],
         U0=particulars["U0"],
-        m=mass["m"],
-        Iz=mass["Iz"],
-        xG=mass["xG"],
-        added_mass=MappingProxyType(tables["added_mass"]),
-        coefficients=MappingProxyType(tables["coefficients"]),
+        m=m,
+        Iz=Iz,
+        xG=xG,
+        added_mass=MappingProxyType(_prime_added_mass(added_units, added, particulars, origin)),
+        coefficients=MappingProxyType(coefficients),
         rudder=RudderLimits(
             max_angle=math.radians(rudder["max_angle_deg"]),
             max_rate=math.radians(rudder["max_rate_deg_s"]),
             time_constant=rudder["time_constant_s"],
         ),
         particulars=MappingProxyType(particulars),
+        model_name=document.get("model", DEFAULT_MODEL),
+        starboard_sign=_starboard_sign(rudder.get("starboard_sign"), coefficients, origin),
     )
 
 
-def _read_section(document: dict[str, Any], section: str, origin: str) -> dict[str, float]:
+def _read_table(
+    document: dict[str, Any], section: str, layout: _Layout, origin: str, hint: str = ""
+) -> tuple[dict[str, float], dict[str, str]]:
+    """The numbers and the texts of table ``section``, its keys checked against ``layout``."""
     table = document.get(section)
     if not isinstance(table, dict):
         raise InputError(f"{origin}: missing table [{section}]")
-    required, optional = _SECTIONS[section]
+    required, optional = layout
     unknown = [key for key in table if key not in required and key not in optional]
     if unknown:
-        raise InputError(f"{origin}: unknown key(s) in [{section}]: {', '.join(unknown)}")
+        raise InputError(f"{origin}: unknown key(s) in [{section}]: {', '.join(unknown)}{hint}")
     missing = [key for key in required if key not in table]
     if missing:
         raise InputError(f"{origin}: missing key(s) in [{section}]: {', '.join(missing)}")
-    values = {}
+    numbers: dict[str, float] = {}
+    texts: dict[str, str] = {}
     for key, value in table.items():
-        values[key] = _finite_number(value, f"{origin}: key {section}.{key}")
-        if key in _POSITIVE and values[key] <= 0:
-            raise InputError(f"{origin}: key {section}.{key} must be positive, got {value!r}")
-    return values
+        where = f"{origin}: key {section}.{key}"
+        if key in _TEXT:
+            texts[key] = _text(value, where)
+            continue
+        numbers[key] = number = _finite_number(value, where)
+        if key in _POSITIVE and number <= 0:
+            raise InputError(f"{where} must be positive, got {value!r}")
+        if key in _NON_NEGATIVE and number < 0:
+            raise InputError(f"{where} must not be negative, got {value!r}")
+    return numbers, texts
+
+
+def _read_form(
+    document: dict[str, Any], section: str, forms: Mapping[str, _Layout], origin: str
+) -> tuple[str, dict[str, float], dict[str, str]]:
+    """Table ``section`` in the form its key ``units`` chooses: (units, numbers, texts)."""
+    table = document.get(section)
+    table = table if isinstance(table, dict) else {}
+    units = table.get("units", "prime")
+    if not isinstance(units, str) or units not in forms:
+        choices = " or ".join(f'"{name}"' for name in forms)
+        raise InputError(f"{origin}: key {section}.units must be {choices}, got {units!r}")
+    own = forms[units][0] + forms[units][1]
+    others = {key: name for name, layout in forms.items() for key in layout[0] + layout[1]}
+    foreign = sorted({others[key] for key in table if key not in own and key in others})
+    hint = (
+        f" (keys of units = {foreign[0]!r}: both {units} and {foreign[0]} values given, keep one)"
+        if foreign
+        else ""
+    )
+    numbers, texts = _read_table(document, section, forms[units], origin, hint)
+    return units, numbers, texts
+
+
+def _prime_mass(
+    units: str,
+    numbers: dict[str, float],
+    about: str,
+    particulars: Mapping[str, float],
+    origin: str,
+) -> tuple[float, float, float]:
+    """(m', I'z about midship, x'G) from a [mass] table in either units."""
+    L = particulars["L"]
+    xG = numbers["xG"] / (L if units == "dimensional" else 1.0)
+    if abs(xG) > 0.5:
+        raise InputError(
+            f"{origin}: key mass.xG = {numbers['xG']!r} puts the centre of gravity outside the "
+            "ship (|xG| > L/2)"
+        )
+    if units == "prime":
+        return numbers["m"], numbers["Iz"], xG
+    mass = _dimensional_mass(numbers, particulars, origin)
+    scale = 0.5 * numbers["rho"] * L**3
+    inertia = _inertia_about_midship(numbers, about, mass, L, origin)
+    return mass / scale, inertia / (scale * L**2), xG
+
+
+def _dimensional_mass(
+    numbers: dict[str, float], particulars: Mapping[str, float], origin: str
+) -> float:
+    """The ship's mass, kg, from ``mass.mass`` and/or rho times the displacement."""
+    if "displacement" not in particulars:
+        if "mass" not in numbers:
+            raise InputError(
+                f'{origin}: [mass] units = "dimensional" needs mass.mass (kg) or '
+                "particulars.displacement (m^3)"
+            )
+        return numbers["mass"]
+    displaced = numbers["rho"] * particulars["displacement"]
+    given = numbers.get("mass", displaced)
+    if abs(given - displaced) > MASS_TOLERANCE * displaced:
+        raise InputError(
+            f"{origin}: key mass.mass = {given:.6g} kg disagrees with mass.rho times "
+            f"particulars.displacement = {displaced:.6g} kg (by more than "
+            f"{100 * MASS_TOLERANCE:g} %)"
+        )
+    return given
+
+
+def _inertia_about_midship(
+    numbers: dict[str, float], about: str, mass: float, L: float, origin: str
+) -> float:
+    """Yaw moment of inertia about midship, kg m^2 (parallel axis theorem from G)."""
+    given = [key for key in _INERTIA_KEYS if key in numbers]
+    if len(given) != 1:
+        raise InputError(
+            f'{origin}: [mass] units = "dimensional" needs exactly one of mass.kzz (m), '
+            f"mass.kzz_over_L or mass.Iz (kg m^2), got {', '.join(given) or 'none'}"
+        )
+    key = given[0]
+    if about not in _INERTIA_POINTS:
+        raise InputError(
+            f'{origin}: key mass.inertia_about must be "G" or "midship", got {about!r}'
+        )
+    radius = numbers[key] * (L if key == "kzz_over_L" else 1.0)
+    inertia = numbers["Iz"] if key == "Iz" else mass * radius**2
+    transfer = mass * numbers["xG"] ** 2  # m xG^2, kg m^2
+    if about == "G":
+        return inertia + transfer
+    if inertia <= transfer:
+        raise InputError(
+            f"{origin}: key mass.{key} about midship gives Iz = {inertia:.6g} kg m^2, not more "
+            f"than m xG^2 = {transfer:.6g} kg m^2 (the inertia about G would not be positive)"
+        )
+    return inertia
+
+
+def _prime_added_mass(
+    units: str,
+    numbers: dict[str, float],
+    particulars: Mapping[str, float],
+    origin: str,
+) -> dict[str, float]:
+    """The five added-mass derivatives in the prime system from [added_mass] in either units."""
+    if units == "prime":
+        return numbers
+    if "draft" not in particulars:
+        raise InputError(
+            f'{origin}: [added_mass] units = "mmg" needs particulars.draft (the MMG added '
+            "masses are per 0.5 rho L^2 d)"
+        )
+    ratio = particulars["draft"] / particulars["L"]  # d / L
+    return {
+        "Xudot": -numbers["mx"] * ratio,
+        "Yvdot": -numbers["my"] * ratio,
+        "Yrdot": 0.0,
+        "Nvdot": 0.0,
+        "Nrdot": -numbers["Jz"] * ratio,
+    }
+
+
+def _starboard_sign(
+    sign: float | None, coefficients: Mapping[str, float], origin: str
+) -> float | None:
+    """The file's starboard rudder sign, checked against Nd; None when Nd gives it."""
+    if sign is not None and sign not in (1.0, -1.0):
+        raise InputError(f"{origin}: key rudder.starboard_sign must be 1 or -1, got {sign:g}")
+    nd = coefficients.get("Nd", 0.0)
+    if sign is None and nd == 0:
+        raise InputError(
+            f"{origin}: give [rudder] starboard_sign (1 or -1, the sign of a rudder angle that "
+            "turns the ship to starboard): there is no nonzero coefficients.Nd to infer it from"
+        )
+    if sign is not None and nd != 0 and math.copysign(1.0, nd) != sign:
+        raise InputError(
+            f"{origin}: key rudder.starboard_sign = {sign:g} contradicts coefficients.Nd = "
+            f"{nd:g} (a starboard turn needs a rudder angle of the sign of Nd)"
+        )
+    return sign
+
+
+def _text(value: object, where: str) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise InputError(f"{where} must be a non-empty string, got {value!r}")
+    return value
 
 
 def _finite_number(value: object, where: str) -> float:
