@@ -1,11 +1,12 @@
 import json
 import math
+import tomllib
 
 import numpy as np
 import pytest
 
 from shipid import InputError, load_coefficients, load_ship
-from shipid.ship import parse_ship
+from shipid.ship import RudderLimits, parse_ship
 from shipid.terms import COEFFICIENT_NAMES
 
 
@@ -19,6 +20,26 @@ def test_mariner_particulars_and_coefficients(mariner):
     assert mariner.rudder.max_angle == pytest.approx(math.radians(40))
     assert mariner.rudder.max_rate == pytest.approx(math.radians(5))
     assert len(mariner.coefficient_vector()) == 40
+
+
+def test_mariner_file_loads_exactly_its_prime_values(mariner):
+    document = tomllib.loads(_mariner_text())
+    assert (mariner.m, mariner.Iz, mariner.xG) == tuple(document["mass"].values())
+    assert dict(mariner.added_mass) == document["added_mass"]
+    assert dict(mariner.coefficients) == document["coefficients"]
+    assert dict(mariner.particulars) == document["particulars"]
+    assert mariner.rudder == RudderLimits(math.radians(40), math.radians(5), 1.0)
+    assert (mariner.model_name, mariner.starboard_sign) == ("abkowitz-40", None)
+    assert mariner.has_coefficients
+    # the same values with the units and the sign stated explicitly
+    explicit = parse_ship(
+        _mariner_text()
+        .replace("[mass]", '[mass]\nunits = "prime"')
+        .replace("[added_mass]", '[added_mass]\nunits = "prime"')
+        .replace("time_constant_s = 1.0", "time_constant_s = 1.0\nstarboard_sign = -1")
+    )
+    np.testing.assert_array_equal(explicit.mass_matrix, mariner.mass_matrix)
+    assert explicit.starboard_rudder_sign() == mariner.starboard_rudder_sign() == -1.0
 
 
 def test_mass_matrix_gives_the_paper_table_two_combinations(mariner):
