@@ -221,7 +221,10 @@ def model_from_spec(spec: str | Mapping[str, Any], origin: str = "ship file") ->
     :meth:`Model.to_spec` writes (``name`` with the registered terms) gives the registered model.
     """
     if isinstance(spec, str):
-        return get_model(spec)
+        try:
+            return get_model(spec)
+        except InputError as err:
+            raise InputError(f"{origin}: {err}") from None
     if isinstance(spec, Mapping) and spec.get("name") in MODELS:
         registered = MODELS[str(spec["name"])]
         if registered.to_spec() == {**registered.to_spec(), **spec}:
