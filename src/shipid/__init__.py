@@ -10,6 +10,7 @@
 """
 
 from shipid.errors import InputError
+from shipid.io import TrialConsistencyWarning, import_trial, import_trials, load_format
 from shipid.manoeuvres import RudderSequence, Turning, ZigZag, paper_training_set
 from shipid.metrics import criteria, trial_metrics, turning_metrics, zigzag_metrics
 from shipid.plotting import save_figure, trial_figure
@@ -26,10 +27,14 @@ __all__ = [
     "RudderSequence",
     "Ship",
     "Trial",
+    "TrialConsistencyWarning",
     "Turning",
     "ZigZag",
     "criteria",
+    "import_trial",
+    "import_trials",
     "load_coefficients",
+    "load_format",
     "load_ship",
     "paper_training_set",
     "save_figure",

@@ -14,7 +14,9 @@ Columns (SI units and radians, earth-fixed x along the initial heading, y to sta
 ``U``      m/s     total speed sqrt(u^2 + v^2)
 =========  ======  ==========================================================================
 
-CSV files carry exactly these column names as their header; Parquet files the same columns.
+An optional channel ``n`` (rev/s, propeller speed; :data:`OPTIONAL_COLUMNS`) is kept beside the
+data when a trial has it.  CSV files carry exactly these column names as their header (and ``n``
+last when present); Parquet files the same columns.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from shipid.errors import InputError
 from shipid.files import atomic_output
 
 COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c", "U")
+OPTIONAL_COLUMNS: tuple[str, ...] = ("n",)
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,11 +41,13 @@ class Trial:
     """A manoeuvre record: one array per column of :data:`COLUMNS`, each of shape (n,).
 
     Build one with :meth:`from_columns` (validated), :func:`shipid.simulate` or the readers
-    :meth:`read_csv`, :meth:`read_parquet`.  ``name`` labels the trial (e.g. the manoeuvre).
+    :meth:`read_csv`, :meth:`read_parquet`.  ``name`` labels the trial (e.g. the manoeuvre);
+    ``n`` is the optional propeller speed, rev/s, shape (n,) (None when not measured).
     """
 
     data: NDArray[np.float64]
     name: str = ""
+    n: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         data = np.array(self.data, dtype=float)
@@ -50,6 +55,12 @@ class Trial:
             raise InputError(f"trial data must have shape (n, {len(COLUMNS)}), got {data.shape}")
         data.setflags(write=False)
         object.__setattr__(self, "data", data)
+        if self.n is not None:
+            n = np.array(self.n, dtype=float)
+            if n.shape != (len(data),):
+                raise InputError(f"trial channel 'n' must have shape ({len(data)},), got {n.shape}")
+            n.setflags(write=False)
+            object.__setattr__(self, "n", n)
 
     def __getattr__(self, column: str) -> NDArray[np.float64]:
         if column in COLUMNS:
@@ -79,22 +90,27 @@ class Trial:
         missing = [c for c in COLUMNS if c not in columns]
         if missing:
             raise InputError(f"{source}: missing column(s) {', '.join(missing)}")
+        names = COLUMNS + tuple(c for c in OPTIONAL_COLUMNS if c in columns)
         try:
-            data = np.column_stack([np.asarray(columns[c], dtype=float) for c in COLUMNS])
+            data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
         except (ValueError, TypeError) as err:
             raise InputError(f"{source}: non-numeric values ({err})") from None
-        check_trial_data(data, source)
-        return cls(data, name=name)
+        check_trial_data(data, source, names)
+        k = len(COLUMNS)
+        return cls(data[:, :k], name=name, n=data[:, k] if len(names) > k else None)
 
     def to_dataframe(self) -> pd.DataFrame:
-        """The trial as a DataFrame with columns :data:`COLUMNS`."""
-        return pd.DataFrame(self.data, columns=list(COLUMNS))
+        """The trial as a DataFrame with columns :data:`COLUMNS` (and ``n`` if present)."""
+        frame = pd.DataFrame(self.data, columns=list(COLUMNS))
+        if self.n is not None:
+            frame["n"] = self.n
+        return frame
 
     @classmethod
     def from_dataframe(cls, frame: pd.DataFrame, name: str = "", source: str = "trial") -> Trial:
         """Build a validated trial from a DataFrame holding (at least) :data:`COLUMNS`."""
         return cls.from_columns(
-            {c: frame[c].to_numpy() for c in frame.columns if c in COLUMNS},
+            {c: frame[c].to_numpy() for c in frame.columns if c in COLUMNS + OPTIONAL_COLUMNS},
             name=name,
             source=source,
         )
@@ -153,8 +169,10 @@ def _read_table(path: Path, reader: Callable[[Path], pd.DataFrame]) -> pd.DataFr
         raise InputError(f"{path}: cannot be read as a trial table ({err})") from None
 
 
-def check_trial_data(data: NDArray[np.float64], source: str) -> None:
-    """Reject trial data (shape (n, 10), :data:`COLUMNS`) that no trial may hold.
+def check_trial_data(
+    data: NDArray[np.float64], source: str, columns: tuple[str, ...] = COLUMNS
+) -> None:
+    """Reject trial data (shape (n, len(columns)), ``t`` first) that no trial may hold.
 
     Raises
     ------
@@ -162,7 +180,7 @@ def check_trial_data(data: NDArray[np.float64], source: str) -> None:
         On NaN or infinite values (naming ``source``, the column, the count and the first
         bad row), fewer than two samples, or time not strictly increasing (naming the row).
     """
-    for j, column in enumerate(COLUMNS):
+    for j, column in enumerate(columns):
         bad = np.flatnonzero(~np.isfinite(data[:, j]))
         if bad.size:
             raise InputError(

@@ -1,0 +1,119 @@
+"""Consistency checks of imported channels against each other (positions, heading, rates).
+
+Measured files are easy to describe wrongly (earth-fixed velocities declared body-fixed, deg/s
+declared rad/s).  These checks compare channels that must agree and report what does not:
+a suspected frame mix-up is a :class:`TrialConsistencyWarning` (``warnings.warn``, which the
+CLI prints); a yaw rate off from dpsi/dt by the degree factor is an :class:`InputError`.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import cumulative_trapezoid
+
+from shipid.errors import InputError
+
+MUCH_BETTER = 3.0  # the other frame fits the track this many times better ...
+MATTERS = 0.01  # ... and the declared frame misses by this fraction of the track length
+YAW_MISMATCH = 0.25  # relative RMS difference of r and dpsi/dt that warrants a warning
+_BLOCKS = 50  # heading increments are compared over this many blocks of the record
+
+
+class TrialConsistencyWarning(UserWarning):
+    """Imported channels disagree with each other (e.g. the velocity frame looks wrong)."""
+
+
+def track_error(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    x_dot: NDArray[np.float64],
+    y_dot: NDArray[np.float64],
+) -> float:
+    """Largest distance (m) between the track x, y (m) and the integral of x_dot, y_dot (m/s)."""
+    x_int = x[0] + cumulative_trapezoid(x_dot, t, initial=0.0)
+    y_int = y[0] + cumulative_trapezoid(y_dot, t, initial=0.0)
+    return float(np.max(np.hypot(x_int - x, y_int - y)))
+
+
+def check_velocity_frame(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    psi: NDArray[np.float64],
+    u: NDArray[np.float64],
+    v: NDArray[np.float64],
+    declared: str,
+    source: str,
+) -> None:
+    """Warn when velocities u, v (m/s, as read) fit the track better in the other frame.
+
+    ``declared`` is ``"body"`` or ``"earth"``; t (s), x, y (m), psi (rad), shape (n,).
+    """
+    cos, sin = np.cos(psi), np.sin(psi)
+    errors = {
+        "earth": track_error(t, x, y, u, v),
+        "body": track_error(t, x, y, u * cos - v * sin, u * sin + v * cos),
+    }
+    other = "earth" if declared == "body" else "body"
+    length = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+    if errors[declared] > MUCH_BETTER * errors[other] and errors[declared] > MATTERS * length:
+        warnings.warn(
+            f"{source}: channels u, v are declared {declared}-fixed, but integrated as "
+            f"{other}-fixed they reproduce x, y much better (largest track error "
+            f"{errors[other]:.3g} m against {errors[declared]:.3g} m over {length:.3g} m); "
+            "check [frame] velocities",
+            TrialConsistencyWarning,
+            stacklevel=3,
+        )
+
+
+def yaw_rate_ratio(
+    t: NDArray[np.float64], psi: NDArray[np.float64], r: NDArray[np.float64]
+) -> tuple[float, float]:
+    """Least-squares ratio of the integral of r to the heading change, and the relative misfit.
+
+    Compared over :data:`_BLOCKS` blocks of the record (robust to rounded headings); t (s),
+    psi (rad, unwrapped), r (rad/s).  Returns (ratio, relative RMS misfit); (nan, nan) when
+    the heading does not change.
+    """
+    edges = np.linspace(0, len(t) - 1, min(_BLOCKS, len(t) - 1) + 1).astype(int)
+    turned = np.diff(psi[edges])
+    integrated = np.diff(cumulative_trapezoid(r, t, initial=0.0)[edges])
+    scale = float(np.sum(turned**2))
+    if scale == 0.0:
+        return math.nan, math.nan
+    ratio = float(np.sum(turned * integrated) / scale)
+    return ratio, float(np.sqrt(np.sum((integrated - turned) ** 2) / scale))
+
+
+def check_yaw_rate(
+    t: NDArray[np.float64], psi: NDArray[np.float64], r: NDArray[np.float64], source: str
+) -> None:
+    """Reject r (rad/s) that is dpsi/dt off by the degree factor; warn when it disagrees.
+
+    t (s), psi (rad, unwrapped), r (rad/s), shape (n,).
+    """
+    ratio, misfit = yaw_rate_ratio(t, psi, r)
+    if not math.isfinite(ratio):
+        return
+    for factor, hint in (
+        (180 / math.pi, "deg/s declared rad/s, or psi in rad declared deg"),
+        (math.pi / 180, "rad/s declared deg/s, or psi in deg declared rad"),
+    ):
+        if abs(ratio / factor - 1.0) < 0.2:
+            raise InputError(
+                f"{source}: channel 'r' is {ratio:.3g} times dpsi/dt of channel 'psi' "
+                f"({hint}?); check [units] r and psi"
+            )
+    if misfit > YAW_MISMATCH:
+        warnings.warn(
+            f"{source}: channel 'r' disagrees with dpsi/dt of channel 'psi' (ratio "
+            f"{ratio:.3g}, relative misfit {misfit:.2g})",
+            TrialConsistencyWarning,
+            stacklevel=3,
+        )

@@ -1,0 +1,310 @@
+"""Format files: a TOML description of one source of measured trials (see docs/importing.md).
+
+A format file has the tables ``[source]`` (how to read the text), ``[columns]`` (shipid channel
+= source column name), ``[units]`` (unit of every mapped channel), ``[frame]`` (velocities
+body- or earth-fixed) and optionally ``[scale]`` (model-to-full Froude factor), ``[time]``
+(rebuild rounded time stamps at a known rate) and ``[rudder]`` (sign convention of the rudder
+channels).  Anything unknown is rejected with an error naming it and the format file.
+"""
+
+from __future__ import annotations
+
+import codecs
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from shipid.errors import InputError
+
+REQUIRED_CHANNELS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta")
+OPTIONAL_CHANNELS: tuple[str, ...] = ("delta_c", "n")
+
+KIND: dict[str, str] = {
+    "t": "time",
+    "x": "length",
+    "y": "length",
+    "psi": "angle",
+    "u": "speed",
+    "v": "speed",
+    "r": "rate",
+    "delta": "angle",
+    "delta_c": "angle",
+    "n": "revolutions",
+}
+"""The physical kind of each channel, which decides its allowed units and Froude scaling."""
+
+UNITS: dict[str, tuple[str, float]] = {
+    "s": ("time", 1.0),
+    "m": ("length", 1.0),
+    "rad": ("angle", 1.0),
+    "deg": ("angle", math.pi / 180.0),
+    "m/s": ("speed", 1.0),
+    "knots": ("speed", 1852.0 / 3600.0),
+    "rad/s": ("rate", 1.0),
+    "deg/s": ("rate", math.pi / 180.0),
+    "rpm": ("revolutions", 1.0 / 60.0),
+    "rps": ("revolutions", 1.0),
+}
+"""Unit name -> (kind, factor to shipid's unit: s, m, rad, m/s, rad/s, rev/s)."""
+
+FROUDE_EXPONENT: dict[str, float] = {
+    "time": 0.5,
+    "length": 1.0,
+    "angle": 0.0,
+    "speed": 0.5,
+    "rate": -0.5,
+    "revolutions": -0.5,
+}
+"""Model-to-full scaling: a value of a kind is multiplied by lambda ** exponent."""
+
+_TABLES: dict[str, tuple[str, ...]] = {
+    "source": ("delimiter", "header_lines", "encoding", "columns", "header_row"),
+    "columns": REQUIRED_CHANNELS + OPTIONAL_CHANNELS,
+    "units": REQUIRED_CHANNELS + OPTIONAL_CHANNELS,
+    "frame": ("velocities",),
+    "scale": ("froude_factor",),
+    "time": ("rebuild",),
+    "rudder": ("sign", "positive"),
+}
+_TOP_KEYS = ("name", "description")
+BUILTIN_FORMATS: tuple[str, ...] = ("marin", "hsva")
+
+
+@dataclass(frozen=True)
+class Format:
+    """A parsed, validated format file.
+
+    ``delimiter`` is None for whitespace; ``names`` the source column names of a headerless
+    file (None when ``header_row``, 1-based line of the names, is given); ``columns`` maps
+    channel -> source column; ``units`` channel -> unit name; ``velocities`` is ``"body"`` or
+    ``"earth"``; ``froude_factor`` lambda (None: no scaling); ``rebuild_rate`` Hz (None: stamps
+    used as given); ``rudder_sign`` ``"model"`` or ``"physical"`` with ``rudder_positive`` the
+    side (``"starboard"`` or ``"port"``) a positive physical angle turns the ship to.
+    """
+
+    name: str
+    origin: str
+    delimiter: str | None
+    header_lines: int
+    encoding: str
+    names: tuple[str, ...] | None
+    header_row: int | None
+    columns: dict[str, str]
+    units: dict[str, str]
+    velocities: str
+    froude_factor: float | None = None
+    rebuild_rate: float | None = None
+    rudder_sign: str = "model"
+    rudder_positive: str = "starboard"
+
+    def factor(self, channel: str) -> float:
+        """Factor from the source unit of ``channel`` to shipid's SI unit (before scaling)."""
+        return UNITS[self.units[channel]][1]
+
+    def froude(self, channel: str) -> float:
+        """Model-to-full factor of ``channel`` (1 without ``[scale]``)."""
+        if self.froude_factor is None:
+            return 1.0
+        return float(self.froude_factor ** FROUDE_EXPONENT[KIND[channel]])
+
+    def transformations(self) -> list[str]:
+        """What importing with this format does beyond reading, one short phrase each."""
+        steps = []
+        if self.rebuild_rate is not None:
+            steps.append(f"time rebuilt at {self.rebuild_rate:g} Hz")
+        if self.velocities == "earth":
+            steps.append("u, v earth-fixed -> body-fixed")
+        if self.froude_factor is not None:
+            steps.append(f"Froude-scaled x{self.froude_factor:g}")
+        if self.rudder_sign == "physical":
+            steps.append(f"rudder sign from physical (positive to {self.rudder_positive})")
+        if "delta_c" not in self.columns:
+            steps.append("delta_c reconstructed from delta")
+        return steps
+
+
+def load_format(name_or_path: str | Path) -> Format:
+    """A built-in format (:data:`BUILTIN_FORMATS`, e.g. ``"marin"``) or a format file's path.
+
+    Raises
+    ------
+    InputError
+        For an unknown name, a missing or invalid file (naming the file and the key).
+    """
+    text = str(name_or_path)
+    if text in BUILTIN_FORMATS:
+        resource = resources.files("shipid.io").joinpath(f"formats/{text}.toml")
+        return parse_format(resource.read_text(encoding="utf-8"), f"format {text!r}")
+    path = Path(name_or_path)
+    if not path.is_file():
+        raise InputError(
+            f"format {text!r} is neither a built-in format ({', '.join(BUILTIN_FORMATS)}) "
+            "nor an existing file"
+        )
+    try:
+        content = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"format file {str(path)!r} cannot be read ({err})") from None
+    return parse_format(content, str(path))
+
+
+def parse_format(text: str, origin: str = "<string>") -> Format:
+    """Parse and validate the TOML text of a format file; ``origin`` names it in errors."""
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"{origin}: invalid TOML: {err}") from None
+    _check_keys(document, origin)
+    source = document.get("source", {})
+    names, header_row = _names(source, origin)
+    columns = _string_table(document, "columns", origin)
+    missing = [c for c in REQUIRED_CHANNELS if c not in columns]
+    if missing:
+        raise InputError(f"{origin}: [columns] lacks channel(s) {', '.join(missing)}")
+    if names is not None:
+        absent = [f"{k} = {v!r}" for k, v in columns.items() if v not in names]
+        if absent:
+            raise InputError(f"{origin}: [columns] names no source column: {', '.join(absent)}")
+    units = _units(document, columns, origin)
+    rudder = document.get("rudder", {})
+    return Format(
+        name=_string(document, "name", origin, default=Path(origin).stem),
+        origin=origin,
+        delimiter=_delimiter(source, origin),
+        header_lines=_integer(source, "header_lines", origin, default=0, minimum=0),
+        encoding=_encoding(source, origin),
+        names=names,
+        header_row=header_row,
+        columns=columns,
+        units=units,
+        velocities=_choice(
+            document.get("frame", {}), "frame.velocities", ("body", "earth"), origin
+        ),
+        froude_factor=_positive(document.get("scale", {}), "froude_factor", "scale", origin),
+        rebuild_rate=_positive(document.get("time", {}), "rebuild", "time", origin),
+        rudder_sign=_choice(rudder, "rudder.sign", ("model", "physical"), origin, "model"),
+        rudder_positive=_choice(
+            rudder, "rudder.positive", ("starboard", "port"), origin, "starboard"
+        ),
+    )
+
+
+def _check_keys(document: dict[str, Any], origin: str) -> None:
+    for key, value in document.items():
+        if key in _TOP_KEYS:
+            continue
+        if key not in _TABLES or not isinstance(value, dict):
+            raise InputError(f"{origin}: unknown table or key {key!r}")
+        unknown = [k for k in value if k not in _TABLES[key]]
+        if unknown:
+            what = "channel(s)" if key in ("columns", "units") else "key(s)"
+            raise InputError(f"{origin}: unknown {what} in [{key}]: {', '.join(unknown)}")
+    for table in ("source", "columns", "units", "frame"):
+        if table not in document:
+            raise InputError(f"{origin}: missing table [{table}]")
+
+
+def _string(table: dict[str, Any], key: str, where: str, default: str | None = None) -> str:
+    value = table.get(key, default)
+    if not isinstance(value, str):
+        raise InputError(f"{where}: key {key!r} must be a string, got {value!r}")
+    return value
+
+
+def _string_table(document: dict[str, Any], table: str, origin: str) -> dict[str, str]:
+    values = document.get(table, {})
+    for key, value in values.items():
+        if not isinstance(value, str) or not value:
+            raise InputError(f"{origin}: [{table}] {key} must be a non-empty string")
+    return dict(values)
+
+
+def _integer(table: dict[str, Any], key: str, origin: str, default: int, minimum: int) -> int:
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise InputError(f"{origin}: source.{key} must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def _positive(table: dict[str, Any], key: str, section: str, origin: str) -> float | None:
+    if key not in table:
+        return None
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise InputError(f"{origin}: {section}.{key} must be a positive number, got {value!r}")
+    if not math.isfinite(value):
+        raise InputError(f"{origin}: {section}.{key} must be finite, got {value!r}")
+    return float(value)
+
+
+def _choice(
+    table: dict[str, Any], key: str, allowed: tuple[str, ...], origin: str, default: str = ""
+) -> str:
+    name = key.split(".")[1]
+    value = table.get(name, default or None)
+    if value not in allowed:
+        raise InputError(f"{origin}: {key} must be one of {', '.join(allowed)}, got {value!r}")
+    return str(value)
+
+
+def _delimiter(source: dict[str, Any], origin: str) -> str | None:
+    value = _string(source, "delimiter", f"{origin}: [source]", default="whitespace")
+    if value == "whitespace":
+        return None
+    if not value:
+        raise InputError(f"{origin}: source.delimiter {value!r} is not a usable delimiter")
+    return value
+
+
+def _encoding(source: dict[str, Any], origin: str) -> str:
+    value = _string(source, "encoding", f"{origin}: [source]", default="utf-8")
+    try:
+        codecs.lookup(value)
+    except LookupError:
+        raise InputError(f"{origin}: source.encoding {value!r} is not a known encoding") from None
+    return value
+
+
+def _names(source: dict[str, Any], origin: str) -> tuple[tuple[str, ...] | None, int | None]:
+    """The column names of a headerless file, or the line of the header (exactly one given)."""
+    if ("columns" in source) == ("header_row" in source):
+        raise InputError(f"{origin}: [source] needs exactly one of 'columns' and 'header_row'")
+    if "header_row" in source:
+        row = _integer(source, "header_row", origin, default=1, minimum=1)
+        if row > source.get("header_lines", 0):
+            raise InputError(
+                f"{origin}: source.header_row {row} is not within source.header_lines "
+                f"({source.get('header_lines', 0)})"
+            )
+        return None, row
+    names = source["columns"]
+    if not isinstance(names, list) or not all(isinstance(n, str) and n for n in names):
+        raise InputError(f"{origin}: source.columns must be a list of non-empty strings")
+    if len(set(names)) != len(names):
+        raise InputError(f"{origin}: source.columns repeats a name")
+    return tuple(names), None
+
+
+def _units(document: dict[str, Any], columns: dict[str, str], origin: str) -> dict[str, str]:
+    units = _string_table(document, "units", origin)
+    for channel, unit in units.items():
+        if channel not in columns:
+            raise InputError(f"{origin}: [units] gives {channel!r}, which [columns] does not map")
+        if unit not in UNITS:
+            raise InputError(
+                f"{origin}: unknown unit {unit!r} for channel {channel!r} "
+                f"(known: {', '.join(UNITS)})"
+            )
+        if UNITS[unit][0] != KIND[channel]:
+            allowed = [u for u, (kind, _) in UNITS.items() if kind == KIND[channel]]
+            raise InputError(
+                f"{origin}: unit {unit!r} does not fit channel {channel!r} "
+                f"(use {', '.join(allowed)})"
+            )
+    missing = [c for c in columns if c not in units]
+    if missing:
+        raise InputError(f"{origin}: [units] lacks the unit of channel(s) {', '.join(missing)}")
+    return units

@@ -1,0 +1,229 @@
+"""Import of measured free-running trials into :class:`~shipid.trial.Trial` objects.
+
+The steps, in order: read the text table the format describes (blank rows dropped, any other
+bad row an error naming the file and line), convert to SI units, rebuild rounded time stamps,
+unwrap the heading, turn earth-fixed velocities into body-fixed ones, Froude-scale to full
+scale, convert the rudder sign, reconstruct ``delta_c`` when the source has none
+(:mod:`shipid.io.command`) and check the channels against each other
+(:mod:`shipid.io.consistency`).  Positions and heading are kept as measured (x, y need not
+point along the initial heading).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shipid.errors import InputError
+from shipid.io.command import reconstruct_command
+from shipid.io.consistency import check_velocity_frame, check_yaw_rate
+from shipid.io.formats import Format, load_format
+from shipid.ship import Ship
+from shipid.trial import Trial
+
+Channels = dict[str, NDArray[np.float64]]
+REBUILD_JITTER = 0.1  # sample intervals a stamp may differ from t0 + i / rate beyond rounding
+
+
+def import_trial(
+    path: str | Path, fmt: Format | str | Path, starboard_rudder: Ship | float = -1.0
+) -> Trial:
+    """Read one measured trial described by ``fmt`` (a :class:`Format`, built-in name or path).
+
+    ``starboard_rudder`` is the sign of the model's rudder angle that turns the ship to
+    starboard (a :class:`Ship` gives :meth:`Ship.starboard_rudder_sign`; default -1, the
+    Mariner's convention); it is used only for a format whose ``[rudder] sign = "physical"``.
+    The result is in SI units and radians at full scale when ``[scale]`` is given; the
+    trial's ``n`` holds the propeller speed (rev/s) when the format maps it.
+
+    Raises
+    ------
+    InputError
+        For an unreadable file, a bad row (naming the line), a missing column, time stamps
+        not fitting ``[time] rebuild``, a yaw rate off by the degree factor, or a trial
+        without rudder activity when ``delta_c`` must be reconstructed.
+    """
+    fmt = fmt if isinstance(fmt, Format) else load_format(fmt)
+    path = Path(path)
+    values, lines, stamps = read_source(path, fmt)
+    channels = {c: values[c] * fmt.factor(c) for c in values}
+    channels["t"] = _time(channels["t"], lines, stamps, fmt, path)
+    channels["psi"] = np.unwrap(channels["psi"])
+    raw_u, raw_v = channels["u"], channels["v"]
+    if fmt.velocities == "earth":
+        channels["u"], channels["v"] = _earth_to_body(raw_u, raw_v, channels["psi"])
+    for channel in channels:
+        channels[channel] = channels[channel] * fmt.froude(channel)
+    scale = fmt.froude("u")
+    _rudder_sign(channels, fmt, _starboard_sign(starboard_rudder))
+    if "delta_c" not in channels:
+        channels["delta_c"] = reconstruct_command(
+            channels["t"], channels["delta"], source=str(path)
+        )
+    t, x, y, psi = (channels[c] for c in ("t", "x", "y", "psi"))
+    check_velocity_frame(t, x, y, psi, raw_u * scale, raw_v * scale, fmt.velocities, str(path))
+    check_yaw_rate(t, psi, channels["r"], str(path))
+    channels["U"] = np.hypot(channels["u"], channels["v"])
+    return Trial.from_columns(channels, name=path.stem, source=str(path))
+
+
+def import_trials(
+    paths: Iterable[str | Path], fmt: Format | str | Path, starboard_rudder: Ship | float = -1.0
+) -> list[Trial]:
+    """:func:`import_trial` of every path with one format (loaded once); stems must differ."""
+    fmt = fmt if isinstance(fmt, Format) else load_format(fmt)
+    files = [Path(p) for p in paths]
+    stems = [f.stem for f in files]
+    repeated = sorted({s for s in stems if stems.count(s) > 1})
+    if repeated:
+        raise InputError(f"input files share the name(s) {', '.join(repeated)}")
+    return [import_trial(f, fmt, starboard_rudder) for f in files]
+
+
+def describe_import(trial: Trial, fmt: Format) -> str:
+    """One line about an imported trial: samples, duration, rate, approach speed, steps done."""
+    duration = float(trial.t[-1] - trial.t[0])
+    orders = np.flatnonzero(trial.delta_c != trial.delta_c[0])
+    approach = trial.U[: orders[0] if orders.size else len(trial)]
+    return (
+        f"{trial.name}: {len(trial)} samples, {duration:.1f} s at {1 / trial.sample_interval:.3g}"
+        f" Hz, approach speed {float(np.mean(approach)):.3g} m/s"
+        + "".join(f"; {step}" for step in fmt.transformations())
+    )
+
+
+def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], list[str]]:
+    """The mapped channels (source units), the file line (1-based) of each row, the time texts.
+
+    Raises
+    ------
+    InputError
+        When the file is missing, not decodable in the format's encoding, lacks a mapped
+        column, or has a row with the wrong field count or a non-numeric mapped field.
+    """
+    lines = _decoded_lines(path, fmt)
+    names = fmt.names or tuple(_split(_header(lines, fmt, path), fmt.delimiter))
+    missing = [f"{c} = {s!r}" for c, s in fmt.columns.items() if s not in names]
+    if missing:
+        raise InputError(
+            f"{path}: column(s) missing from the header ({', '.join(missing)}); "
+            f"the file has {', '.join(names)}"
+        )
+    index = {c: names.index(s) for c, s in fmt.columns.items()}
+    rows, numbers, stamps = [], [], []
+    for number, line in enumerate(lines[fmt.header_lines :], start=fmt.header_lines + 1):
+        fields = _split(line, fmt.delimiter)
+        if not any(fields):
+            continue
+        if len(fields) != len(names):
+            raise InputError(f"{path}, line {number}: {len(fields)} fields, expected {len(names)}")
+        rows.append([_number(fields[j], path, number, names[j]) for j in index.values()])
+        numbers.append(number)
+        stamps.append(fields[index["t"]])
+    if not rows:
+        raise InputError(f"{path}: no data rows after {fmt.header_lines} header line(s)")
+    table = np.array(rows)
+    return {c: table[:, k] for k, c in enumerate(index)}, np.array(numbers), stamps
+
+
+def _decoded_lines(path: Path, fmt: Format) -> list[str]:
+    if not path.is_file():
+        raise InputError(f"trial file {str(path)!r} does not exist")
+    raw = path.read_bytes()
+    try:
+        text = raw.decode(fmt.encoding)
+    except UnicodeDecodeError as err:
+        line = raw[: err.start].count(b"\n") + 1
+        raise InputError(
+            f"{path}: not decodable as {fmt.encoding} (line {line}, byte {raw[err.start]:#04x}); "
+            f"check source.encoding in {fmt.origin}"
+        ) from None
+    return text.splitlines()
+
+
+def _header(lines: list[str], fmt: Format, path: Path) -> str:
+    assert fmt.header_row is not None
+    if len(lines) < fmt.header_row:
+        raise InputError(f"{path}: no header line {fmt.header_row} (the file is too short)")
+    return lines[fmt.header_row - 1]
+
+
+def _split(line: str, delimiter: str | None) -> list[str]:
+    if delimiter is None:
+        return line.split()
+    return [field.strip() for field in line.split(delimiter)]
+
+
+def _number(text: str, path: Path, line: int, column: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise InputError(f"{path}, line {line}: column {column!r}: {text!r} is not a number")
+    return value
+
+
+def _time(
+    t: NDArray[np.float64], lines: NDArray[np.int_], stamps: list[str], fmt: Format, path: Path
+) -> NDArray[np.float64]:
+    """The time (s): rebuilt at ``fmt.rebuild_rate`` (checked against the stamps) or as given.
+
+    A rebuilt time must match every stamp within the stamp's printed rounding (half its last
+    digit) plus :data:`REBUILD_JITTER` sample intervals; a wrong rate or a lost row fails.
+    """
+    if fmt.rebuild_rate is None:
+        bad = np.flatnonzero(np.diff(t) <= 0)
+        if bad.size:
+            raise InputError(
+                f"{path}, line {lines[bad[0] + 1]}: time is not strictly increasing "
+                f"(use [time] rebuild = RATE in {fmt.origin} for rounded stamps)"
+            )
+        return t
+    rebuilt = t[0] + np.arange(len(t)) / fmt.rebuild_rate
+    rounding = np.array([_half_quantum(s) for s in stamps]) * fmt.factor("t")
+    allowed = rounding * (1 + 1e-9) + REBUILD_JITTER / fmt.rebuild_rate
+    bad = np.flatnonzero(np.abs(rebuilt - t) > allowed)
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(
+            f"{path}, line {lines[k]}: time stamp {stamps[k]} does not fit the time rebuilt at "
+            f"{fmt.rebuild_rate:g} Hz ({rebuilt[k]:.6g} s, rounding allows {allowed[k]:.3g} s)"
+        )
+    return rebuilt
+
+
+def _half_quantum(text: str) -> float:
+    """Half the last printed digit of a number's text, e.g. 0.005 for ``1.36E+00``."""
+    mantissa, _, exponent = text.lower().partition("e")
+    return 0.5 * 10.0 ** (int(exponent or 0) - len(mantissa.partition(".")[2]))
+
+
+def _earth_to_body(
+    u: NDArray[np.float64], v: NDArray[np.float64], psi: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Body-fixed (u, v) from earth-fixed (dx/dt, dy/dt), m/s, with the heading psi (rad)."""
+    cos, sin = np.cos(psi), np.sin(psi)
+    return u * cos + v * sin, -u * sin + v * cos
+
+
+def _starboard_sign(starboard_rudder: Ship | float) -> float:
+    if isinstance(starboard_rudder, Ship):
+        return starboard_rudder.starboard_rudder_sign()
+    if starboard_rudder not in (1.0, -1.0):
+        raise InputError(f"the starboard rudder sign must be +1 or -1, got {starboard_rudder!r}")
+    return float(starboard_rudder)
+
+
+def _rudder_sign(channels: Channels, fmt: Format, starboard_sign: float) -> None:
+    """Convert physical rudder angles (positive to ``fmt.rudder_positive``) to the model sign."""
+    if fmt.rudder_sign == "model":
+        return
+    sign = starboard_sign * (1.0 if fmt.rudder_positive == "starboard" else -1.0)
+    for channel in ("delta", "delta_c"):
+        if channel in channels:
+            channels[channel] = sign * channels[channel]
