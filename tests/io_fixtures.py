@@ -1,0 +1,105 @@
+"""Shared data for the import tests: a simulated zig-zag and writers of synthetic source files."""
+
+from __future__ import annotations
+
+import copy
+import json
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from shipid.manoeuvres import ZigZag
+from shipid.ship import load_ship
+from shipid.simulate import simulate
+from shipid.trial import Trial
+
+SOURCE_NAMES = ["time", "X", "Y", "HDG", "UU", "VV", "R", "RUD", "CMD"]
+CHANNEL_OF = dict(zip(SOURCE_NAMES, ["t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c"]))
+
+BASE_FORMAT: dict[str, dict[str, Any]] = {
+    "source": {"delimiter": "\t", "header_lines": 2, "encoding": "utf-8", "columns": SOURCE_NAMES},
+    "columns": {channel: name for name, channel in CHANNEL_OF.items()},
+    "units": {
+        "t": "s",
+        "x": "m",
+        "y": "m",
+        "psi": "rad",
+        "u": "m/s",
+        "v": "m/s",
+        "r": "rad/s",
+        "delta": "rad",
+        "delta_c": "rad",
+    },
+    "frame": {"velocities": "body"},
+}
+
+
+@cache
+def zigzag() -> Trial:
+    """The Mariner's 10/10 zig-zag, first execute at 10 s, 200 s at 4 Hz."""
+    plan = ZigZag(np.radians(10), np.radians(10), execute_time=10.0)
+    trial = simulate(load_ship("mariner"), plan, duration=200, rate=4)
+    assert isinstance(trial, Trial)
+    return trial
+
+
+def source_columns(trial: Trial) -> dict[str, np.ndarray]:
+    """The trial's channels under the source names of :data:`SOURCE_NAMES` (SI, body-fixed)."""
+    return {name: getattr(trial, channel) for name, channel in CHANNEL_OF.items()}
+
+
+def format_dict(**tables: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """:data:`BASE_FORMAT` with the given tables updated key by key (None deletes a key)."""
+    document = copy.deepcopy(BASE_FORMAT)
+    for table, values in tables.items():
+        target = document.setdefault(table, {})
+        for key, value in values.items():
+            if value is None:
+                target.pop(key, None)
+            else:
+                target[key] = value
+    return document
+
+
+def toml_text(document: dict[str, dict[str, Any]]) -> str:
+    """A TOML text of tables of strings, numbers and lists (JSON literals are valid TOML)."""
+    lines = []
+    for table, values in document.items():
+        lines.append(f"[{table}]")
+        lines += [f'"{key}" = {json.dumps(value)}' for key, value in values.items()]
+    return "\n".join(lines) + "\n"
+
+
+def write_format(path: Path, **tables: dict[str, Any]) -> Path:
+    path.write_text(toml_text(format_dict(**tables)), encoding="utf-8")
+    return path
+
+
+def write_source(
+    path: Path,
+    columns: dict[str, np.ndarray],
+    *,
+    delimiter: str = "\t",
+    header: tuple[str, ...] = ("synthetic trial", "written by the tests"),
+    number: str = "{:.12g}",
+    numbers: dict[str, str] | None = None,
+    encoding: str = "utf-8",
+    blank_rows: tuple[int, ...] = (),
+) -> Path:
+    """A text table of ``columns`` (one row per sample) after ``header`` lines.
+
+    ``numbers`` overrides the ``number`` format per column; ``blank_rows``: row indices before
+    which a row of empty fields is inserted (the row count: at the end).
+    """
+    table = np.column_stack(list(columns.values()))
+    formats = [(numbers or {}).get(name, number) for name in columns]
+    blank = delimiter * (len(columns) - 1) if delimiter != " " else "   "
+    lines = list(header)
+    for i, row in enumerate(table):
+        lines += [blank] * blank_rows.count(i)
+        lines.append(delimiter.join(f.format(value) for f, value in zip(formats, row)))
+    lines += [blank] * blank_rows.count(len(table))
+    path.write_bytes(("\n".join(lines) + "\n").encode(encoding))
+    return path

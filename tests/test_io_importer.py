@@ -1,0 +1,311 @@
+"""The importer on synthetic source files made from a simulated zig-zag: every feature, every
+bad input (errors naming the file, line, column or channel)."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from io_fixtures import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
+
+from shipid.errors import InputError
+from shipid.io import TrialConsistencyWarning, import_trial, import_trials
+from shipid.ship import load_ship
+from shipid.trial import COLUMNS, Trial
+
+
+def _import(tmp_path, data, source_options=None, **tables):
+    path = write_source(tmp_path / "run1.txt", data, **(source_options or {}))
+    return import_trial(path, write_format(tmp_path / "lab.toml", **tables))
+
+
+def _same(imported: Trial, reference: Trial, skip=()) -> None:
+    for column in COLUMNS:
+        if column not in skip:
+            np.testing.assert_allclose(
+                getattr(imported, column), getattr(reference, column), atol=1e-9, err_msg=column
+            )
+
+
+def test_si_body_fixed_file_reproduces_the_trial(tmp_path):
+    trial = _import(tmp_path, source_columns(zigzag()))
+    _same(trial, zigzag())
+    assert trial.name == "run1" and trial.n is None
+
+
+def test_whitespace_header_row_degrees_knots_rpm_and_cp1252(tmp_path):
+    ref = zigzag()
+    deg = np.degrees
+    names = ["Zeit", "X", "Y", "Kurs", "Fahrt", "Drift", "Gier", "Ruder", "Befehl", "Drehzahl"]
+    columns = dict(
+        zip(
+            names,
+            [
+                ref.t,
+                ref.x,
+                ref.y,
+                deg(ref.psi),
+                ref.u * 3600 / 1852,
+                ref.v * 3600 / 1852,
+                deg(ref.r),
+                deg(ref.delta),
+                deg(ref.delta_c),
+                np.full(len(ref), 90.0),
+            ],
+            strict=True,
+        )
+    )
+    header = ("Versuch 1 (Ruder in °)", "  ".join(names))
+    path = write_source(
+        tmp_path / "run1.dat", columns, delimiter="  ", header=header, encoding="cp1252"
+    )
+    fmt = write_format(
+        tmp_path / "lab.toml",
+        source={"delimiter": "whitespace", "encoding": "cp1252", "columns": None, "header_row": 2},
+        columns={
+            "t": "Zeit",
+            "x": "X",
+            "y": "Y",
+            "psi": "Kurs",
+            "u": "Fahrt",
+            "v": "Drift",
+            "r": "Gier",
+            "delta": "Ruder",
+            "delta_c": "Befehl",
+            "n": "Drehzahl",
+        },
+        units={
+            "psi": "deg",
+            "u": "knots",
+            "v": "knots",
+            "r": "deg/s",
+            "delta": "deg",
+            "delta_c": "deg",
+            "n": "rpm",
+        },
+    )
+    trial = import_trial(path, fmt)
+    _same(trial, ref)
+    np.testing.assert_allclose(trial.n, 1.5)
+    with pytest.raises(InputError, match=r"run1.dat: not decodable as utf-8 \(line 1"):
+        import_trial(
+            path,
+            write_format(
+                tmp_path / "utf8.toml",
+                source={"delimiter": "whitespace", "columns": None, "header_row": 2},
+            ),
+        )
+
+
+def test_propeller_speed_survives_csv_and_parquet(tmp_path):
+    trial = Trial(zigzag().data, name="zz", n=np.linspace(1, 2, len(zigzag())))
+    for suffix in (".csv", ".parquet"):
+        trial.write(tmp_path / f"zz{suffix}")
+        back = Trial.read(tmp_path / f"zz{suffix}")
+        np.testing.assert_array_equal(back.n, trial.n)
+        np.testing.assert_array_equal(back.data, trial.data)
+    zigzag().to_csv(tmp_path / "plain.csv")
+    assert Trial.read_csv(tmp_path / "plain.csv").n is None
+    frame = trial.to_dataframe()
+    frame.loc[3, "n"] = np.nan
+    with pytest.raises(InputError, match="column 'n' has 1 NaN"):
+        Trial.from_dataframe(frame)
+
+
+def test_rounded_stamps_are_rebuilt_and_checked(tmp_path):
+    ref = zigzag()
+    columns = source_columns(ref)
+    path = write_source(tmp_path / "run1.txt", columns, numbers={"time": "{:.2E}"})
+    rebuilt = import_trial(path, write_format(tmp_path / "ok.toml", time={"rebuild": 4.0}))
+    np.testing.assert_allclose(rebuilt.t, ref.t, atol=1e-12)
+    with pytest.raises(InputError, match=r"run1.txt, line \d+: time stamp .* 4.1 Hz"):
+        import_trial(path, write_format(tmp_path / "fast.toml", time={"rebuild": 4.1}))
+    with pytest.raises(InputError, match=r"run1.txt, line \d+: time is not strictly increasing"):
+        import_trial(path, write_format(tmp_path / "none.toml"))
+
+
+def test_rebuild_needs_the_rounding_the_stamps_show(tmp_path):
+    ref = zigzag()
+    columns = source_columns(ref)
+    columns["time"] = ref.t + np.where(np.arange(len(ref)) == 100, 0.05, 0.0)
+    path = write_source(tmp_path / "run1.txt", columns, numbers={"time": "{:.4f}"})
+    assert import_trial(path, write_format(tmp_path / "ok.toml")).t[100] == 25.05
+    with pytest.raises(InputError, match=r"line 103: time stamp 25.0500"):
+        import_trial(path, write_format(tmp_path / "lab.toml", time={"rebuild": 4.0}))
+
+
+def test_earth_fixed_velocities_are_turned_to_body_fixed(tmp_path):
+    ref = zigzag()
+    columns = source_columns(ref)
+    cos, sin = np.cos(ref.psi), np.sin(ref.psi)
+    columns["UU"] = ref.u * cos - ref.v * sin
+    columns["VV"] = ref.u * sin + ref.v * cos
+    _same(_import(tmp_path, columns, frame={"velocities": "earth"}), ref)
+    with pytest.warns(TrialConsistencyWarning, match="channels u, v are declared body-fixed"):
+        _import(tmp_path, columns)
+
+
+def test_body_fixed_velocities_declared_earth_fixed_warn(tmp_path):
+    with pytest.warns(
+        TrialConsistencyWarning, match="declared earth-fixed, but integrated as body"
+    ):
+        _import(tmp_path, source_columns(zigzag()), frame={"velocities": "earth"})
+
+
+def test_correct_frames_do_not_warn(tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _import(tmp_path, source_columns(zigzag()))
+
+
+def test_model_scale_file_is_froude_scaled(tmp_path):
+    ref, scale = zigzag(), 25.0
+    root = math.sqrt(scale)
+    model = source_columns(ref)
+    for name, factor in zip(SOURCE_NAMES, [root, scale, scale, 1, root, root, 1 / root, 1, 1]):
+        model[name] = model[name] / factor
+    trial = _import(
+        tmp_path,
+        {**model, "REV": np.full(len(ref), 10.0)},
+        source={"columns": [*SOURCE_NAMES, "REV"]},
+        columns={"n": "REV"},
+        units={"n": "rps"},
+        scale={"froude_factor": scale},
+    )
+    for column in COLUMNS:
+        np.testing.assert_allclose(
+            getattr(trial, column), getattr(ref, column), rtol=1e-9, atol=1e-12, err_msg=column
+        )
+    np.testing.assert_allclose(trial.n, 10.0 / root)
+
+
+@pytest.mark.parametrize(
+    ("sign", "positive", "starboard", "factor"),
+    [
+        ("model", "starboard", 1.0, 1.0),
+        ("physical", "starboard", -1.0, -1.0),
+        ("physical", "port", -1.0, 1.0),
+        ("physical", "port", 1.0, -1.0),
+    ],
+)
+def test_rudder_sign(tmp_path, sign, positive, starboard, factor):
+    path = write_source(tmp_path / "run1.txt", source_columns(zigzag()))
+    fmt = write_format(tmp_path / "lab.toml", rudder={"sign": sign, "positive": positive})
+    trial = import_trial(path, fmt, starboard_rudder=starboard)
+    np.testing.assert_allclose(trial.delta, factor * zigzag().delta)
+    np.testing.assert_allclose(trial.delta_c, factor * zigzag().delta_c)
+
+
+def test_starboard_sign_from_a_ship_or_rejected(tmp_path):
+    path = write_source(tmp_path / "run1.txt", source_columns(zigzag()))
+    fmt = write_format(tmp_path / "lab.toml", rudder={"sign": "physical"})
+    mariner = load_ship("mariner")
+    by_ship = import_trial(path, fmt, starboard_rudder=mariner)
+    np.testing.assert_allclose(by_ship.delta, mariner.starboard_rudder_sign() * zigzag().delta)
+    with pytest.raises(InputError, match=r"must be \+1 or -1, got 0.5"):
+        import_trial(path, fmt, starboard_rudder=0.5)
+
+
+def test_command_is_reconstructed_when_absent(tmp_path):
+    ref = zigzag()
+    columns = source_columns(ref)
+    del columns["CMD"]
+    trial = _import(
+        tmp_path,
+        columns,
+        source={"columns": SOURCE_NAMES[:-1]},
+        columns={"delta_c": None},
+        units={"delta_c": None},
+    )
+    steps = np.flatnonzero(np.diff(trial.delta_c)) + 1
+    true_steps = np.flatnonzero(np.diff(ref.delta_c)) + 1
+    assert np.all(np.abs(steps - true_steps) <= 1)
+    np.testing.assert_allclose(trial.delta_c[steps], ref.delta_c[true_steps], atol=1e-3)
+
+
+def test_straight_run_without_command_has_no_rudder_activity(tmp_path):
+    n = 200
+    t = np.arange(n) * 0.5
+    columns = {
+        "time": t,
+        "X": 7.0 * t,
+        "Y": np.zeros(n),
+        "HDG": np.zeros(n),
+        "UU": np.full(n, 7.0),
+        "VV": np.zeros(n),
+        "R": np.zeros(n),
+        "RUD": np.full(n, 0.01),
+    }
+    with pytest.raises(InputError, match="run1.txt: no rudder activity"):
+        _import(
+            tmp_path,
+            columns,
+            source={"columns": SOURCE_NAMES[:-1]},
+            columns={"delta_c": None},
+            units={"delta_c": None},
+        )
+
+
+def test_yaw_rate_in_degrees_declared_radians(tmp_path):
+    columns = source_columns(zigzag())
+    columns["R"] = np.degrees(columns["R"])
+    with pytest.raises(InputError, match="channel 'r' is 57.3 times dpsi/dt of channel 'psi'"):
+        _import(tmp_path, columns)
+    with pytest.raises(InputError, match=r"57.3 times .* or psi in rad declared deg"):
+        _import(tmp_path, source_columns(zigzag()), units={"psi": "deg"})
+    with pytest.raises(InputError, match=r"channel 'r' is 0.0175 times .*rad/s declared deg/s"):
+        _import(tmp_path, source_columns(zigzag()), units={"r": "deg/s"})
+
+
+def test_yaw_rate_disagreeing_warns(tmp_path):
+    columns = source_columns(zigzag())
+    columns["R"] = 0.5 * columns["R"]
+    with pytest.warns(TrialConsistencyWarning, match="channel 'r' disagrees with dpsi/dt"):
+        _import(tmp_path, columns)
+
+
+def test_blank_rows_are_dropped(tmp_path):
+    options = {"blank_rows": (0, 5, 5, len(zigzag()))}
+    _same(_import(tmp_path, source_columns(zigzag()), options), zigzag())
+
+
+def test_bad_rows_name_file_and_line(tmp_path):
+    columns = source_columns(zigzag())
+    path = write_source(tmp_path / "run1.txt", columns)
+    fmt = write_format(tmp_path / "lab.toml")
+    lines = path.read_text().splitlines()
+    lines[6] = lines[6].rsplit("\t", 1)[0]
+    (tmp_path / "short.txt").write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputError, match=r"short.txt, line 7: 8 fields, expected 9"):
+        import_trial(tmp_path / "short.txt", fmt)
+    lines = path.read_text().splitlines()
+    fields = lines[9].split("\t")
+    fields[3] = "n/a"
+    lines[9] = "\t".join(fields)
+    (tmp_path / "text.txt").write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputError, match=r"text.txt, line 10: column 'HDG': 'n/a' is not a number"):
+        import_trial(tmp_path / "text.txt", fmt)
+
+
+def test_missing_mapped_column_in_header(tmp_path):
+    columns = source_columns(zigzag())
+    header = ("trial", "\t".join(columns))
+    path = write_source(tmp_path / "run1.txt", columns, header=header)
+    fmt = write_format(
+        tmp_path / "lab.toml", source={"columns": None, "header_row": 2}, columns={"r": "YAWRATE"}
+    )
+    with pytest.raises(InputError, match=r"run1.txt: column\(s\) missing .*r = 'YAWRATE'"):
+        import_trial(path, fmt)
+
+
+def test_missing_file_and_repeated_stems(tmp_path):
+    fmt = write_format(tmp_path / "lab.toml")
+    with pytest.raises(InputError, match="nothere.txt' does not exist"):
+        import_trial(tmp_path / "nothere.txt", fmt)
+    (tmp_path / "a").mkdir()
+    first = write_source(tmp_path / "run1.txt", source_columns(zigzag()))
+    second = write_source(tmp_path / "a" / "run1.txt", source_columns(zigzag()))
+    with pytest.raises(InputError, match="share the name"):
+        import_trials([first, second], fmt)
