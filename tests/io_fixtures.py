@@ -16,7 +16,9 @@ from shipid.simulate import simulate
 from shipid.trial import Trial
 
 SOURCE_NAMES = ["time", "X", "Y", "HDG", "UU", "VV", "R", "RUD", "CMD"]
-CHANNEL_OF = dict(zip(SOURCE_NAMES, ["t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c"]))
+CHANNEL_OF = dict(
+    zip(SOURCE_NAMES, ["t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c"], strict=True)
+)
 
 BASE_FORMAT: dict[str, dict[str, Any]] = {
     "source": {"delimiter": "\t", "header_lines": 2, "encoding": "utf-8", "columns": SOURCE_NAMES},
@@ -99,7 +101,7 @@ def write_source(
     lines = list(header)
     for i, row in enumerate(table):
         lines += [blank] * blank_rows.count(i)
-        lines.append(delimiter.join(f.format(value) for f, value in zip(formats, row)))
+        lines.append(delimiter.join(f.format(value) for f, value in zip(formats, row, strict=True)))
     lines += [blank] * blank_rows.count(len(table))
     path.write_bytes(("\n".join(lines) + "\n").encode(encoding))
     return path

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
-from io_fixtures import format_dict, toml_text, write_format
 
+from io_fixtures import format_dict, toml_text, write_format
 from shipid.errors import InputError
 from shipid.io import BUILTIN_FORMATS, load_format, parse_format
 
@@ -75,5 +75,5 @@ def test_missing_table_and_invalid_toml():
     del document["frame"]
     with pytest.raises(InputError, match=r"lab.toml: missing table \[frame\]"):
         parse_format(toml_text(document), "lab.toml")
-    with pytest.raises(InputError, match="lab.toml: invalid TOML"):
+    with pytest.raises(InputError, match=r"lab.toml: invalid TOML"):
         parse_format("[source\n", "lab.toml")

@@ -8,8 +8,8 @@ import warnings
 
 import numpy as np
 import pytest
-from io_fixtures import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
 
+from io_fixtures import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
 from shipid.errors import InputError
 from shipid.io import TrialConsistencyWarning, import_trial, import_trials
 from shipid.ship import load_ship
@@ -164,7 +164,9 @@ def test_model_scale_file_is_froude_scaled(tmp_path):
     ref, scale = zigzag(), 25.0
     root = math.sqrt(scale)
     model = source_columns(ref)
-    for name, factor in zip(SOURCE_NAMES, [root, scale, scale, 1, root, root, 1 / root, 1, 1]):
+    for name, factor in zip(
+        SOURCE_NAMES, [root, scale, scale, 1, root, root, 1 / root, 1, 1], strict=True
+    ):
         model[name] = model[name] / factor
     trial = _import(
         tmp_path,
@@ -238,7 +240,7 @@ def test_straight_run_without_command_has_no_rudder_activity(tmp_path):
         "R": np.zeros(n),
         "RUD": np.full(n, 0.01),
     }
-    with pytest.raises(InputError, match="run1.txt: no rudder activity"):
+    with pytest.raises(InputError, match=r"run1.txt: no rudder activity"):
         _import(
             tmp_path,
             columns,
@@ -251,7 +253,7 @@ def test_straight_run_without_command_has_no_rudder_activity(tmp_path):
 def test_yaw_rate_in_degrees_declared_radians(tmp_path):
     columns = source_columns(zigzag())
     columns["R"] = np.degrees(columns["R"])
-    with pytest.raises(InputError, match="channel 'r' is 57.3 times dpsi/dt of channel 'psi'"):
+    with pytest.raises(InputError, match=r"channel 'r' is 57.3 times dpsi/dt of channel 'psi'"):
         _import(tmp_path, columns)
     with pytest.raises(InputError, match=r"57.3 times .* or psi in rad declared deg"):
         _import(tmp_path, source_columns(zigzag()), units={"psi": "deg"})
@@ -302,7 +304,7 @@ def test_missing_mapped_column_in_header(tmp_path):
 
 def test_missing_file_and_repeated_stems(tmp_path):
     fmt = write_format(tmp_path / "lab.toml")
-    with pytest.raises(InputError, match="nothere.txt' does not exist"):
+    with pytest.raises(InputError, match=r"nothere.txt' does not exist"):
         import_trial(tmp_path / "nothere.txt", fmt)
     (tmp_path / "a").mkdir()
     first = write_source(tmp_path / "run1.txt", source_columns(zigzag()))
