@@ -19,10 +19,10 @@ COUNTS = {"marin": 6, "hsva": 13}
 
 
 @pytest.fixture(scope="module", params=list(COUNTS))
-def imported(request):
+def trials(request):
     files = sorted((DATA / request.param).glob("*.dat"))
     assert len(files) == COUNTS[request.param]
-    return request.param, import_trials(files, request.param)
+    return import_trials(files, request.param)
 
 
 def _nominal_rudder_deg(name: str) -> float:
@@ -32,15 +32,13 @@ def _nominal_rudder_deg(name: str) -> float:
     return abs(float(found.group(1)))
 
 
-def test_approach_speed_is_8_m_s_full_scale(imported):
-    _, trials = imported
+def test_approach_speed_is_8_m_s_full_scale(trials):
     for trial in trials:
         approach = trial.U[trial.t < trial.t[0] + 5.0]
         assert 7.8 < np.mean(approach) < 8.2, trial.name
 
 
-def test_body_velocities_reproduce_the_tracks(imported):
-    _, trials = imported
+def test_body_velocities_reproduce_the_tracks(trials):
     for trial in trials:
         cos, sin = np.cos(trial.psi), np.sin(trial.psi)
         x = trial.x[0] + cumulative_trapezoid(trial.u * cos - trial.v * sin, trial.t, initial=0)
@@ -51,18 +49,16 @@ def test_body_velocities_reproduce_the_tracks(imported):
         assert error < (0.02 * length if "_tc_" in trial.name else 10.0), (trial.name, error)
 
 
-def test_heading_rate_is_r(imported):
-    _, trials = imported
+def test_heading_rate_is_r(trials):
     for trial in trials:
-        every = np.arange(0, len(trial), int(round(20.0 / trial.sample_interval)))
+        every = np.arange(0, len(trial), round(20.0 / trial.sample_interval))
         turned = np.diff(trial.psi[every])
         integrated = np.diff(cumulative_trapezoid(trial.r, trial.t, initial=0)[every])
         ratio = np.sum(turned * integrated) / np.sum(turned**2)
         assert abs(ratio - 1) < 0.02, (trial.name, ratio)
 
 
-def test_orders_reconstructed_at_the_nominal_angles(imported):
-    source, trials = imported
+def test_orders_reconstructed_at_the_nominal_angles(trials):
     for trial in trials:
         steps = np.flatnonzero(np.diff(trial.delta_c)) + 1
         levels = np.degrees(trial.delta_c[steps])
