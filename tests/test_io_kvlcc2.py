@@ -38,6 +38,12 @@ def test_approach_speed_is_8_m_s_full_scale(trials):
         assert 7.8 < np.mean(approach) < 8.2, trial.name
 
 
+def test_propeller_speed_agrees_at_full_scale(trials):
+    # MARIN gives rpm at full scale, HSVA rps at model scale: both about 1.5 rev/s full scale
+    for trial in trials:
+        assert trial.n is not None and 1.45 < np.median(trial.n) < 1.55, trial.name
+
+
 def test_body_velocities_reproduce_the_tracks(trials):
     for trial in trials:
         cos, sin = np.cos(trial.psi), np.sin(trial.psi)
@@ -72,7 +78,6 @@ def test_orders_reconstructed_at_the_nominal_angles(trials):
         assert trial.t[steps[0]] < 15.0, trial.name  # the first execute comes soon
         neutral = np.degrees(trial.delta[: steps[0]])
         assert abs(np.degrees(trial.delta_c[0]) - np.median(neutral)) < 0.05, trial.name
-        assert (trial.n is not None) and np.all(trial.n > 0), trial.name
         # the step is where the ramp starts: at rest before it, moving towards the order after
         at_rest = np.degrees(trial.delta[steps[0] - 4 : steps[0]])
         assert np.all(np.abs(at_rest - np.degrees(trial.delta_c[0])) < 0.15), trial.name
