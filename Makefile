@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce test lint benchmark benchmark-identify generate clean
+.PHONY: reproduce test lint benchmark benchmark-identify clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,10 +29,6 @@ benchmark: $(STAMP)
 
 benchmark-identify: $(STAMP)
 	$(BIN)/python benchmarks/bench_identify.py
-
-generate: $(STAMP)
-	$(BIN)/python -c "from shipid.terms import regenerate_compiled_polynomial as g; g()"
-	$(BIN)/ruff format src/shipid/dynamics.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

@@ -19,6 +19,7 @@ from scipy.integrate import solve_ivp
 
 from shipid import Turning, ZigZag, load_ship, simulate
 from shipid.dynamics import ship_parameters, state_derivative
+from shipid.terms import TERMS, kernel_tables
 
 DURATION, RATE = 300.0, 2.0
 
@@ -35,6 +36,7 @@ def median_time(function, repeat: int) -> float:
 def solve_ivp_run(ship, manoeuvre):
     """The baseline: piecewise solve_ivp between rudder orders, sampled at RATE."""
     coef, params = ship.coefficient_vector(), ship_parameters(ship)
+    tables = kernel_tables(TERMS)
     starboard = ship.starboard_rudder_sign()
     side = manoeuvre.first if isinstance(manoeuvre, ZigZag) else manoeuvre.side
     direction = 1.0 if side == "starboard" else -1.0
@@ -43,7 +45,7 @@ def solve_ivp_run(ship, manoeuvre):
 
     def rhs(t, state):
         out = np.empty(7)
-        state_derivative(state, command, coef, params, out)
+        state_derivative(state, command, coef, *tables, params, out)
         return out
 
     t0, state, pieces = 0.0, np.zeros(7), []

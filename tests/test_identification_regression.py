@@ -15,7 +15,7 @@ from shipid.identification.fit import subset_regression
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate
-from shipid.terms import EQUATIONS, terms_of
+from shipid.terms import EQUATIONS, TERMS, kernel_tables, terms_of
 from shipid.trial import COLUMNS, Trial
 
 
@@ -30,13 +30,14 @@ class ExactAccelerations:
     def __call__(self, signals, dt):
         ship, trial = mariner(), self.trial
         coef, params = ship.coefficient_vector(), ship_parameters(ship)
+        tables = kernel_tables(TERMS)
         out = np.empty(7)
         rates = []
         for k in range(len(trial)):
             state = np.array(
                 [trial.u[k] - ship.U0, trial.v[k], trial.r[k], 0, 0, trial.psi[k], trial.delta[k]]
             )
-            state_derivative(state, trial.delta_c[k], coef, params, out)
+            state_derivative(state, trial.delta_c[k], coef, *tables, params, out)
             rates.append(out[:3].copy())
         return DerivativeEstimate(np.arange(len(trial)), signals, np.array(rates))
 
@@ -55,15 +56,19 @@ def test_features_times_true_coefficients_are_the_simulators_forces():
     rows = np.flatnonzero(problem.trial_index == 3)
     kept = np.arange(2, len(trial) - 2)  # central4 drops two samples at each end
     speed = np.hypot(trial.u[kept], trial.v[kept])
-    forces = np.array(
-        polynomial_forces(
-            (trial.u[kept] - ship.U0) / speed,
-            trial.v[kept] / speed,
-            trial.r[kept] * ship.L / speed,
-            trial.delta[kept],
-            ship.coefficient_vector(),
-        )
+    primed = (
+        (trial.u[kept] - ship.U0) / speed,
+        trial.v[kept] / speed,
+        trial.r[kept] * ship.L / speed,
+        trial.delta[kept],
     )
+    tables = kernel_tables(TERMS)
+    forces = np.array(
+        [
+            polynomial_forces(*row, ship.coefficient_vector(), *tables)
+            for row in zip(*primed, strict=True)
+        ]
+    ).T
     for i, eq in enumerate(EQUATIONS):
         truth = np.array([ship.coefficients[name] for name in problem.column_names[eq]])
         np.testing.assert_allclose(

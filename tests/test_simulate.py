@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 
 from shipid import InputError, RudderSequence, Turning, ZigZag, simulate
 from shipid.dynamics import ship_parameters, state_derivative
+from shipid.terms import TERMS, kernel_tables
 
 rad = math.radians
 
@@ -56,10 +57,11 @@ def test_fixed_step_rk4_agrees_with_adaptive_solve_ivp(mariner):
     turn = Turning(rad(25), side="starboard", execute_time=0.0)
     trial = simulate(mariner, turn, duration=200, rate=1)
     coef, params = mariner.coefficient_vector(), ship_parameters(mariner)
+    tables = kernel_tables(TERMS)
 
     def rhs(t, state):
         out = np.empty(7)
-        state_derivative(state, -rad(25), coef, params, out)
+        state_derivative(state, -rad(25), coef, *tables, params, out)
         return out
 
     ref = solve_ivp(

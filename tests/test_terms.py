@@ -1,4 +1,7 @@
-from shipid.terms import COEFFICIENT_NAMES, TERMS, terms_of
+import numpy as np
+import pytest
+
+from shipid.terms import COEFFICIENT_NAMES, TERMS, kernel_tables, terms_of
 
 # The names of ../shared/notes/mariner.md, typed independently of the package's table.
 MARINER_NAMES = [
@@ -25,35 +28,32 @@ def test_columns_follow_the_paper_equations():
     assert all(t.meaning for t in TERMS)
 
 
-def test_compiled_polynomial_is_the_one_the_table_generates():
-    import ast
-    import inspect
-
-    from shipid import dynamics
-    from shipid.terms import force_polynomial_source
-
-    def body(source):
-        function = ast.parse(source).body[0]
-        function.decorator_list = []
-        return ast.dump(function)
-
-    compiled = inspect.getsource(dynamics.polynomial_forces.py_func)
-    assert body(compiled) == body(force_polynomial_source())
+def test_kernel_tables_follow_the_term_table():
+    powers, equation = kernel_tables(TERMS)
+    assert powers.shape == (40, 4) and equation.shape == (40,)
+    assert powers.dtype == equation.dtype == np.int64
+    k = COEFFICIENT_NAMES.index("Nvvr")
+    assert list(powers[k]) == [0, 2, 1, 0] and equation[k] == 2
 
 
-def test_compiled_polynomial_evaluates_the_table():
-    import numpy as np
+def monomial_forces(terms, coef, primed):
+    """X', Y', N' by numpy: each term's coefficient times its monomial of (u', v', r', d)."""
+    expected = {"X": 0.0, "Y": 0.0, "N": 0.0}
+    for c, term in zip(coef, terms, strict=True):
+        expected[term.equation] += c * np.prod(np.power(primed, term.powers))
+    return list(expected.values())
 
+
+@pytest.mark.parametrize("keep", [slice(None), slice(0, 40, 3)])
+def test_compiled_polynomial_evaluates_the_table(keep):
     from shipid.dynamics import polynomial_forces
 
+    terms = TERMS[keep]  # the full set and a smaller one with other exponents' mix
     rng = np.random.default_rng(0)
-    coef, (up, vp, rp, delta) = rng.standard_normal(40), rng.standard_normal(4)
-    values = dict(zip("uvrd", (up, vp, rp, delta), strict=True))
-    expected = {"X": 0.0, "Y": 0.0, "N": 0.0}
-    for c, term in zip(coef, TERMS, strict=True):
-        expected[term.equation] += c * np.prod(
-            [values[k] ** p for k, p in zip("uvrd", term.powers, strict=True)]
+    for _ in range(5):
+        coef, primed = rng.standard_normal(len(terms)), rng.standard_normal(4)
+        np.testing.assert_allclose(
+            polynomial_forces(*primed, coef, *kernel_tables(terms)),
+            monomial_forces(terms, coef, primed),
+            rtol=1e-13,
         )
-    np.testing.assert_allclose(
-        polynomial_forces(up, vp, rp, delta, coef), list(expected.values()), rtol=1e-13
-    )

@@ -36,10 +36,11 @@ from shipid.manoeuvres import (
     validate_against_limit,
 )
 from shipid.ship import Ship
-from shipid.terms import COEFFICIENT_NAMES
+from shipid.terms import COEFFICIENT_NAMES, TERMS, kernel_tables
 from shipid.trial import COLUMNS, Trial
 
 _N_OUTPUT = 8  # x, y, psi, u, v, r, delta, delta_c
+_POWERS, _EQUATION = kernel_tables(TERMS)  # the model's term set (one place)
 
 
 @dataclass(frozen=True)
@@ -178,6 +179,39 @@ def simulate(
     )
     manoeuvres = list(manoeuvre) if isinstance(manoeuvre, Sequence) else [manoeuvre]
     sets = _coefficient_sets(ship, coefficients)
+    starts = _initial_states(initial)
+    single = single and len(starts) == 1
+    trials, _ = _simulate_batch(ship, manoeuvres, sets, starts, duration, rate, max_step)
+    return trials[0] if single else trials
+
+
+def simulate_sensitivities(
+    ship: Ship,
+    manoeuvres: Sequence[Manoeuvre],
+    *,
+    coefficients: ArrayLike | None = None,
+    initial: ArrayLike | None = None,
+    duration: float = 300.0,
+    rate: float = 2.0,
+    max_step: float = 0.05,
+) -> tuple[list[Trial], NDArray[np.float64]]:
+    """Simulate a batch like :func:`simulate`, with the exact derivatives of every sample.
+
+    Returns the trials and ``sensitivity``, shape (B, n_samples, 7, n_terms + 7):
+    ``sensitivity[b, k, i, j]`` is d state_i / d theta_j at sample k of trial b, the state
+    ``[du, v, r, x, y, psi, delta]`` (:data:`shipid.dynamics.STATE_NAMES`, SI units) and
+    ``theta`` the n_terms coefficients followed by the 7 initial states.  They are the exact
+    derivatives of the discrete RK4 solution, zig-zag reversal times included.
+    """
+    sets = _coefficient_sets(ship, coefficients)
+    starts = _initial_states(initial)
+    return _simulate_batch(
+        ship, list(manoeuvres), sets, starts, duration, rate, max_step, sensitivities=True
+    )
+
+
+def _initial_states(initial: ArrayLike | None) -> NDArray[np.float64]:
+    """Initial states as (n, 7), the straight approach at U0 from the origin when None."""
     starts = (
         np.zeros((1, N_STATES)) if initial is None else np.atleast_2d(np.asarray(initial, float))
     )
@@ -185,9 +219,7 @@ def simulate(
         raise InputError(
             f"initial must hold finite states of shape (n, {N_STATES}), got {starts.shape}"
         )
-    single = single and len(starts) == 1
-    trials = _simulate_batch(ship, manoeuvres, sets, starts, duration, rate, max_step)
-    return trials[0] if single else trials
+    return starts
 
 
 def initial_state(trial: Trial, ship: Ship, index: int = 0) -> NDArray[np.float64]:
@@ -217,7 +249,10 @@ def _simulate_batch(
     duration: float,
     rate: float,
     max_step: float,
-) -> list[Trial]:
+    sensitivities: bool = False,
+) -> tuple[list[Trial], NDArray[np.float64]]:
+    """The trials and, if asked, their sensitivities (B, n_samples, 7, n_terms + 7), else an
+    empty (B, n_samples, 7, 0) array; see :func:`simulate_sensitivities`."""
     duration = _positive(duration, "duration")
     rate = _positive(rate, "rate")
     max_step = _positive(max_step, "max_step")
@@ -241,9 +276,13 @@ def _simulate_batch(
         raise InputError("coefficient Nd is zero: the rudder cannot turn the ship")
     enc = _encode(manoeuvres, starboard)
     out = np.empty((size, n_samples, _N_OUTPUT))
+    n_columns = sets.shape[1] + N_STATES if sensitivities else 0
+    sens = np.empty((size, n_samples, N_STATES, n_columns))
     integrate_batch(
         np.array(np.broadcast_to(starts, (size, N_STATES)), order="C"),
         sets,
+        _POWERS,
+        _EQUATION,
         ship_parameters(ship),
         enc.kind,
         enc.execute_time,
@@ -258,9 +297,10 @@ def _simulate_batch(
         interval / stride,
         stride,
         out,
+        sens,
     )
     time = np.linspace(0.0, (n_samples - 1) * interval, n_samples)
-    return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)]
+    return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)], sens
 
 
 def _to_trial(time: NDArray[np.float64], samples: NDArray[np.float64], name: str) -> Trial:
