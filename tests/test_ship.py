@@ -45,7 +45,7 @@ def test_user_ship_file_loads_by_path(tmp_path, mariner):
     path = tmp_path / "myship.toml"
     path.write_text(_mariner_text().replace('name = "Mariner"', 'name = "Copy"'))
     ship = load_ship(path)
-    assert ship.name == "Copy"
+    assert ship.name == "Copy" and ship.speed_scaling == "instantaneous"
     np.testing.assert_array_equal(ship.coefficient_vector(), mariner.coefficient_vector())
 
 
@@ -76,6 +76,10 @@ def test_user_ship_file_loads_by_path(tmp_path, mariner):
         (lambda s: s.replace("L = 160.93", "L = -160.93"), "particulars.L must be positive"),
         (lambda s: s.replace("m = 798e-5", "mass = 798e-5"), "unknown key(s) in [mass]: mass"),
         (lambda s: s.replace("[rudder]", "[rudders]"), "unknown key(s) rudders"),
+        (
+            lambda s: s.replace("L = 160.93", 'L = 160.93\nspeed_scaling = "nominal"'),
+            "particulars.speed_scaling must be one of instantaneous, reference, got 'nominal'",
+        ),
     ],
 )
 def test_bad_ship_files_name_the_key_and_the_file(tmp_path, edit, message):
@@ -85,6 +89,15 @@ def test_bad_ship_files_name_the_key_and_the_file(tmp_path, edit, message):
         load_ship(path)
     assert message in str(err.value)
     assert str(path) in str(err.value)
+
+
+def test_speed_scaling_key(tmp_path):
+    path = tmp_path / "reference.toml"
+    path.write_text(
+        _mariner_text().replace("L = 160.93", 'L = 160.93\nspeed_scaling = "reference"')
+    )
+    ship = load_ship(path)
+    assert ship.speed_scaling == "reference" and "speed_scaling" not in ship.particulars
 
 
 def test_missing_table_and_unknown_ship_name():

@@ -1,5 +1,6 @@
 """The simulator against the independent reference results of ../shared/notes/mariner.md."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -206,3 +207,33 @@ def test_restart_from_a_recorded_state_continues_the_trial(mariner):
         np.testing.assert_allclose(getattr(rest, column), getattr(whole, column)[k:], atol=1e-9)
     with pytest.raises(InputError, match="initial must hold finite states"):
         simulate(mariner, turn, initial=np.zeros(5))
+
+
+def test_reference_speed_scaling_matches_an_independent_numpy_model(mariner):
+    """U0 instead of the instantaneous speed: u' = du/U0, v' = v/U0, r' = r L/U0, forces
+    scaled by U0^2/L; against solve_ivp of the same equations written here in numpy."""
+    from shipid.terms import TERMS
+
+    ship = dataclasses.replace(mariner, speed_scaling="reference")
+    turn = Turning(rad(20), side="port", execute_time=0.0)
+    trial = simulate(ship, turn, duration=150, rate=1)
+    coef, mass, L, U0 = ship.coefficient_vector(), ship.mass_matrix, ship.L, ship.U0
+    command, limits = -rad(20) * ship.starboard_rudder_sign(), ship.rudder  # to port
+    powers = np.array([t.powers for t in TERMS])
+    rows = np.array(["XYN".index(t.equation) for t in TERMS])
+
+    def rhs(t, s):
+        du, v, r, psi, delta = s[0], s[1], s[2], s[5], s[6]
+        monomials = np.prod(np.array([du / U0, v / U0, r * L / U0, delta]) ** powers, axis=1)
+        forces = np.bincount(rows, coef * monomials, minlength=3) * U0**2 / L
+        acc = np.linalg.solve(mass, forces) / np.array([1.0, 1.0, L])
+        rate = np.clip((command - delta) / limits.time_constant, -limits.max_rate, limits.max_rate)
+        u = U0 + du
+        return [*acc, u * np.cos(psi) - v * np.sin(psi), u * np.sin(psi) + v * np.cos(psi), r, rate]
+
+    ref = solve_ivp(rhs, (0, 149), np.zeros(7), t_eval=trial.t, rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(trial.psi, ref.y[5], atol=1e-6)
+    np.testing.assert_allclose(trial.x, ref.y[3], atol=1e-3)
+    np.testing.assert_allclose(trial.u - U0, ref.y[0], atol=1e-6)
+    # and the scaling matters: the instantaneous model turns differently
+    assert np.max(np.abs(simulate(mariner, turn, duration=150, rate=1).psi - trial.psi)) > 1e-3

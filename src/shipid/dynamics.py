@@ -40,14 +40,12 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
-from shipid.ship import Ship
+from shipid.ship import SPEED_SCALINGS, Ship
 
 STATE_NAMES: tuple[str, ...] = ("du", "v", "r", "x", "y", "psi", "delta")
 N_STATES = len(STATE_NAMES)
 SCHEDULE, ZIGZAG = 0, 1  # manoeuvre kinds
 HOLD, LINEAR = 0, 1  # interpolation of a rudder schedule between its knots
-SPEED_SCALINGS: tuple[str, ...] = ("instantaneous", "reference")
-"""Values of :attr:`shipid.ship.Ship.speed_scaling`; the index is the kernel's flag."""
 _TIME_TOLERANCE = 1e-9  # s: a rudder order at t is applied at a step starting within this of t
 
 
@@ -57,7 +55,7 @@ def ship_parameters(ship: Ship) -> NDArray[np.float64]:
     ``[L, U0, m11, m22, m23, m32, m33, max_angle, max_rate, time_constant, speed_scaling]``
     (speed_scaling 0: instantaneous speed, 1: the nominal speed U0).
     """
-    scaling = getattr(ship, "speed_scaling", "instantaneous")
+    scaling = ship.speed_scaling
     if scaling not in SPEED_SCALINGS:
         raise InputError(
             f"ship {ship.name!r}: speed_scaling must be one of {', '.join(SPEED_SCALINGS)}, "
@@ -83,63 +81,85 @@ def ship_parameters(ship: Ship) -> NDArray[np.float64]:
 
 
 @njit(cache=True)
-def _power_table(up, vp, rp, delta, pw):
-    """``pw[i, e]`` = (u', v', r', delta)[i] ** e for e < pw.shape[1]."""
-    pw[0, 0] = pw[1, 0] = pw[2, 0] = pw[3, 0] = 1.0
-    for e in range(1, pw.shape[1]):
-        pw[0, e] = pw[0, e - 1] * up
-        pw[1, e] = pw[1, e - 1] * vp
-        pw[2, e] = pw[2, e - 1] * rp
-        pw[3, e] = pw[3, e - 1] * delta
+def _monomial_tree(powers):
+    """The term set's monomials as a tree: node 0 is 1, node m is node ``parent[m]`` times
+    variable ``var[m]`` (0..3: u', v', r', delta); ``term_node[k]`` is term k's monomial.
+
+    Shared monomials (e.g. Yv and Nv) and shared factors are evaluated once.
+    """
+    n_terms = powers.shape[0]
+    size = powers.sum() + 1
+    exponents = np.zeros((size, 4), np.int64)
+    parent, var = np.zeros(size, np.int64), np.zeros(size, np.int64)
+    term_node = np.empty(n_terms, np.int64)
+    n, walk = 1, np.zeros(4, np.int64)
+    for k in range(n_terms):
+        node = 0
+        walk[:] = 0
+        for v in range(4):
+            for _ in range(powers[k, v]):
+                walk[v] += 1
+                found = -1
+                for m in range(n):
+                    if np.all(exponents[m] == walk):
+                        found = m
+                if found < 0:
+                    exponents[n], parent[n], var[n], found = walk, node, v, n
+                    n += 1
+                node = found
+        term_node[k] = node
+    return parent[:n], var[:n], term_node
 
 
 @njit(cache=True)
-def _forces(pw, coef, powers, equation, forces):
-    """X', Y', N' into ``forces`` (3,) from the power table ``pw`` of :func:`_power_table`."""
-    forces[0] = forces[1] = forces[2] = 0.0
+def _model(coef, powers, equation):
+    """The force model for the kernels: (parent, var, term_node, equation, node coefficients
+    (n_nodes, 3): the X, Y, N coefficient of each monomial) from the term tables."""
+    parent, var, term_node = _monomial_tree(powers)
+    node_coef = np.zeros((parent.shape[0], 3))
     for k in range(coef.shape[0]):
-        forces[equation[k]] += (
-            coef[k]
-            * pw[0, powers[k, 0]]
-            * pw[1, powers[k, 1]]
-            * pw[2, powers[k, 2]]
-            * pw[3, powers[k, 3]]
-        )
+        node_coef[term_node[k], equation[k]] += coef[k]
+    return parent, var, term_node, equation, node_coef
 
 
 @njit(cache=True)
-def _force_gradient(pw, coef, powers, equation, mono, forces, grad):
-    """Monomials ``mono`` (n_terms,), ``forces`` (3,) and ``grad[e, i]`` = dF_e / d(u', v',
-    r', delta)[i] from the power table ``pw``."""
+def _forces(up, vp, rp, delta, model, x, mono):
+    """X', Y', N' of the primed variables; fills the monomials ``mono`` (n_nodes,)."""
+    parent, var, node_coef = model[0], model[1], model[4]
+    x[0], x[1], x[2], x[3] = up, vp, rp, delta
+    mono[0] = 1.0
+    f_x, f_y, f_n = node_coef[0, 0], node_coef[0, 1], node_coef[0, 2]
+    for m in range(1, parent.shape[0]):
+        value = mono[parent[m]] * x[var[m]]
+        mono[m] = value
+        f_x += node_coef[m, 0] * value
+        f_y += node_coef[m, 1] * value
+        f_n += node_coef[m, 2] * value
+    return f_x, f_y, f_n
+
+
+@njit(cache=True)
+def _force_gradient(model, x, mono, dmono, grad):
+    """``grad[e, i]`` = dF_e / d(u', v', r', delta)[i] after :func:`_forces` filled ``mono``;
+    ``dmono`` (n_nodes, 4) is scratch."""
+    parent, var, node_coef = model[0], model[1], model[4]
+    dmono[0, :] = 0.0
     grad[:] = 0.0
-    forces[:] = 0.0
-    for k in range(coef.shape[0]):
-        factor = (
-            pw[0, powers[k, 0]],
-            pw[1, powers[k, 1]],
-            pw[2, powers[k, 2]],
-            pw[3, powers[k, 3]],
-        )
-        mono[k] = factor[0] * factor[1] * factor[2] * factor[3]
-        forces[equation[k]] += coef[k] * mono[k]
+    for m in range(1, parent.shape[0]):
+        p, v = parent[m], var[m]
         for i in range(4):
-            p = powers[k, i]
-            if p > 0:
-                rest = 1.0
-                for j in range(4):
-                    if j != i:
-                        rest *= factor[j]
-                grad[equation[k], i] += coef[k] * p * pw[i, p - 1] * rest
+            dmono[m, i] = dmono[p, i] * x[v]
+        dmono[m, v] += mono[p]
+        for e in range(3):
+            for i in range(4):
+                grad[e, i] += node_coef[m, e] * dmono[m, i]
 
 
 @njit(cache=True)
 def polynomial_forces(up, vp, rp, delta, coef, powers, equation):
     """X', Y', N' (nondimensional) of the primed motion variables; coef has shape (n_terms,)."""
-    pw = np.empty((4, powers.max() + 1))
-    forces = np.empty(3)
-    _power_table(up, vp, rp, delta, pw)
-    _forces(pw, coef, powers, equation, forces)
-    return forces[0], forces[1], forces[2]
+    model = _model(coef, powers, equation)
+    return _forces(up, vp, rp, delta, model, np.empty(4), np.empty(model[0].shape[0]))
 
 
 @njit(cache=True)
@@ -153,21 +173,23 @@ def _speed(du, v, params):
 
 
 @njit(cache=True)
-def _derivative(state, delta_c, coef, powers, equation, params, pw, forces, out):
-    """:func:`state_derivative` with caller-provided scratch (``pw``, ``forces``)."""
+def _derivative(state, delta_c, model, params, x, mono, out):
+    """:func:`state_derivative` for the :func:`_model` ``model`` with scratch ``x`` (4,) and
+    ``mono`` (n_nodes,)."""
     length, u_nominal = params[0], params[1]
     m11, m22, m23, m32, m33 = params[2], params[3], params[4], params[5], params[6]
     max_angle, max_rate, time_constant = params[7], params[8], params[9]
     du, v, r, psi, delta = state[0], state[1], state[2], state[5], state[6]
     u_total = u_nominal + du
     speed = _speed(du, v, params)[0]
-    _power_table(du / speed, v / speed, r * length / speed, delta, pw)
-    _forces(pw, coef, powers, equation, forces)
+    x_force, y_force, n_moment = _forces(
+        du / speed, v / speed, r * length / speed, delta, model, x, mono
+    )
     scale = speed * speed / length  # U^2 / L
     det = m22 * m33 - m23 * m32
-    out[0] = forces[0] * scale / m11
-    out[1] = (m33 * forces[1] - m23 * forces[2]) * scale / det
-    out[2] = (-m32 * forces[1] + m22 * forces[2]) * scale / (det * length)
+    out[0] = x_force * scale / m11
+    out[1] = (m33 * y_force - m23 * n_moment) * scale / det
+    out[2] = (-m32 * y_force + m22 * n_moment) * scale / (det * length)
     cos_psi, sin_psi = math.cos(psi), math.sin(psi)
     out[3] = u_total * cos_psi - v * sin_psi
     out[4] = u_total * sin_psi + v * cos_psi
@@ -183,15 +205,16 @@ def state_derivative(state, delta_c, coef, powers, equation, params, out):
     ``coef`` is the coefficient vector (n_terms,) of the term tables ``powers``, ``equation``
     (:func:`shipid.terms.kernel_tables`) and ``params`` the output of :func:`ship_parameters`.
     """
-    pw = np.empty((4, powers.max() + 1))
-    forces = np.empty(3)
-    _derivative(state, delta_c, coef, powers, equation, params, pw, forces, out)
+    model = _model(coef, powers, equation)
+    _derivative(state, delta_c, model, params, np.empty(4), np.empty(model[0].shape[0]), out)
 
 
 @njit(cache=True)
-def _tangent(state, delta_c, coef, powers, equation, params, pw, forces, grad, mono, sens, out):
+def _tangent(state, delta_c, model, params, work, sens, out):
     """``out`` (7, P) = d f / d state @ ``sens`` (7, P) + d f / d coefficients (first n_terms
-    columns), f the state derivative at ``state`` (see the module's sensitivity columns)."""
+    columns), f the state derivative at ``state``; ``work`` from :func:`_work`."""
+    x, mono, dmono, grad = work[2], work[3], work[4], work[5]
+    term_node, equation = model[2], model[3]
     length, u_nominal = params[0], params[1]
     m11, m22, m23, m32, m33 = params[2], params[3], params[4], params[5], params[6]
     max_angle, max_rate, time_constant = params[7], params[8], params[9]
@@ -199,8 +222,8 @@ def _tangent(state, delta_c, coef, powers, equation, params, pw, forces, grad, m
     u_total = u_nominal + du
     speed, ds_du, ds_dv = _speed(du, v, params)
     up, vp, rp = du / speed, v / speed, r * length / speed
-    _power_table(up, vp, rp, delta, pw)
-    _force_gradient(pw, coef, powers, equation, mono, forces, grad)
+    forces = _forces(up, vp, rp, delta, model, x, mono)
+    _force_gradient(model, x, mono, dmono, grad)
     scale = speed * speed / length
     det = m22 * m33 - m23 * m32
     # d(primed variable)/d(du, v) and d(scale)/d(du, v)
@@ -209,10 +232,9 @@ def _tangent(state, delta_c, coef, powers, equation, params, pw, forces, grad, m
     drp = (-rp * ds_du / speed, -rp * ds_dv / speed)
     dscale = (2.0 * speed * ds_du / length, 2.0 * speed * ds_dv / length)
     for e in range(3):  # grad row e becomes d(F_e scale)/d(du, v, r, delta)
-        force = forces[e]
         g_u, g_v, g_r, g_d = grad[e, 0], grad[e, 1], grad[e, 2], grad[e, 3]
-        grad[e, 0] = scale * (g_u * dup[0] + g_v * dvp[0] + g_r * drp[0]) + force * dscale[0]
-        grad[e, 1] = scale * (g_u * dup[1] + g_v * dvp[1] + g_r * drp[1]) + force * dscale[1]
+        grad[e, 0] = scale * (g_u * dup[0] + g_v * dvp[0] + g_r * drp[0]) + forces[e] * dscale[0]
+        grad[e, 1] = scale * (g_u * dup[1] + g_v * dvp[1] + g_r * drp[1]) + forces[e] * dscale[1]
         grad[e, 2] = scale * g_r * length / speed
         grad[e, 3] = scale * g_d
     for i in range(4):  # mix into accelerations: rows du/dt, dv/dt, dr/dt
@@ -233,8 +255,8 @@ def _tangent(state, delta_c, coef, powers, equation, params, pw, forces, grad, m
         out[4, p] = sin_psi * s_u + cos_psi * s_v + dy_dpsi * s_psi
         out[5, p] = s_r
         out[6, p] = dd_dd * s_d
-    for k in range(coef.shape[0]):  # explicit dependence on the coefficients
-        value = mono[k] * scale
+    for k in range(term_node.shape[0]):  # explicit dependence on the coefficients
+        value = mono[term_node[k]] * scale
         if equation[k] == 0:
             out[0, k] += value / m11
         elif equation[k] == 1:
@@ -272,20 +294,19 @@ def _last_knot_at(t: float, j: int, knot_time: NDArray[np.float64], n_knots: int
 
 
 @njit(cache=True)
-def _rk4_step(state, sens, h, dh, command, coef, powers, equation, params, work):
+def _rk4_step(state, sens, h, dh, command, model, params, work):
     """Advance ``state`` (7,) and its sensitivities ``sens`` (7, P) in place by one RK4 step.
 
     ``h`` is the step (s), ``dh`` (P,) its derivative with respect to the sensitivity columns
-    (non-zero after a zig-zag reversal), ``command`` the command (start, mid, end), rad.
-    ``work`` is the tuple of :func:`_work`.  With P = 0 only the state is advanced.
+    (non-zero after a zig-zag reversal), ``command`` the command (start, mid, end), rad,
+    ``model`` from :func:`_model`, ``work`` from :func:`_work`.  With P = 0 only the state is
+    advanced.
     """
-    k, stage, pw, forces, grad, mono, kk, stage_sens = work
+    k, stage, x, mono, kk, stage_sens = work[0], work[1], work[2], work[3], work[6], work[7]
     n, n_sens = state.shape[0], sens.shape[1]
-    _derivative(state, command[0], coef, powers, equation, params, pw, forces, k[0])
+    _derivative(state, command[0], model, params, x, mono, k[0])
     if n_sens:
-        _tangent(
-            state, command[0], coef, powers, equation, params, pw, forces, grad, mono, sens, kk[0]
-        )
+        _tangent(state, command[0], model, params, work, sens, kk[0])
     for s in range(3):
         a = 0.5 if s < 2 else 1.0
         for i in range(n):
@@ -294,22 +315,9 @@ def _rk4_step(state, sens, h, dh, command, coef, powers, equation, params, work)
             for p in range(n_sens):
                 stage_sens[i, p] = sens[i, p] + a * (h * kk[s, i, p] + k[s, i] * dh[p])
         c = command[1] if s < 2 else command[2]
-        _derivative(stage, c, coef, powers, equation, params, pw, forces, k[s + 1])
+        _derivative(stage, c, model, params, x, mono, k[s + 1])
         if n_sens:
-            _tangent(
-                stage,
-                c,
-                coef,
-                powers,
-                equation,
-                params,
-                pw,
-                forces,
-                grad,
-                mono,
-                stage_sens,
-                kk[s + 1],
-            )
+            _tangent(stage, c, model, params, work, stage_sens, kk[s + 1])
     for i in range(n):
         total = k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i]
         for p in range(n_sens):
@@ -321,17 +329,17 @@ def _rk4_step(state, sens, h, dh, command, coef, powers, equation, params, work)
 
 
 @njit(cache=True)
-def _work(n_terms, max_power, n_sens):
-    """Scratch of :func:`_rk4_step`: stage rates (4, 7), stage state (7,), power table, forces
-    (3,), force gradient (3, 4), monomials (n_terms,), stage tangents (4, 7, P), stage
-    sensitivities (7, P)."""
+def _work(n_nodes, n_sens):
+    """Scratch of :func:`_rk4_step`: stage rates (4, 7), stage state (7,), primed variables
+    (4,), monomials (n_nodes,) and their gradients (n_nodes, 4), force gradient (3, 4), stage
+    tangents (4, 7, P), stage sensitivities (7, P)."""
     return (
         np.empty((4, N_STATES)),
         np.empty(N_STATES),
-        np.empty((4, max_power + 1)),
-        np.empty(3),
+        np.empty(4),
+        np.empty(n_nodes),
+        np.empty((n_nodes, 4)),
         np.empty((3, 4)),
-        np.empty(n_terms),
         np.empty((4, N_STATES, n_sens)),
         np.empty((N_STATES, n_sens)),
     )
@@ -425,7 +433,8 @@ def integrate_one(
     saved_sens = np.empty_like(sens)
     start_time_sens, step_sens = np.zeros(n_sens), np.zeros(n_sens)
     target_sens, fraction_sens = np.zeros(n_sens), np.zeros(n_sens)
-    work = _work(coef.shape[0], powers.max(), n_sens)
+    model = _model(coef, powers, equation)
+    work = _work(model[0].shape[0], n_sens)
     command = np.zeros(3)
     j = -1  # schedule segment: last knot at or before the current time
     zz_started, zz_command, zz_sign, zz_target = False, 0.0, zz_direction, 0.0
@@ -477,10 +486,9 @@ def integrate_one(
                 command[2] = _segment_command(t_b, j, knot_time, knot_value, n_knots, interpolation)
             saved[:] = state
             saved_sens[:] = sens
-            step_sens[:] = -start_time_sens  # t_b is fixed
-            _rk4_step(
-                state, sens, t_b - t_a, step_sens, command, coef, powers, equation, params, work
-            )
+            for p in range(n_sens):  # t_b is fixed
+                step_sens[p] = -start_time_sens[p]
+            _rk4_step(state, sens, t_b - t_a, step_sens, command, model, params, work)
             if zz_started and zz_sign * (state[5] - zz_target) >= 0.0:
                 fraction = _crossing_fraction(
                     saved[5], saved[2], state[5], state[2], t_b - t_a, zz_target, zz_sign
@@ -501,9 +509,7 @@ def integrate_one(
                 t_b = t_a + fraction * (t_b - t_a)
                 state[:] = saved
                 sens[:] = saved_sens
-                _rk4_step(
-                    state, sens, t_b - t_a, step_sens, command, coef, powers, equation, params, work
-                )
+                _rk4_step(state, sens, t_b - t_a, step_sens, command, model, params, work)
                 start_time_sens += step_sens
                 zz_command, zz_sign = -zz_command, -zz_sign
                 zz_target += 2.0 * zz_sign * zz_heading

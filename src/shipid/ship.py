@@ -37,6 +37,8 @@ _SECTIONS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "coefficients": (COEFFICIENT_NAMES, ()),
 }
 _TOP_LEVEL = ("name", "source")
+SPEED_SCALINGS: tuple[str, ...] = ("instantaneous", "reference")
+"""Values of :attr:`Ship.speed_scaling`; the index is the compiled kernel's flag."""
 _POSITIVE = {
     "L",
     "U0",
@@ -91,6 +93,9 @@ class Ship:
     rudder : RudderLimits
     particulars : Mapping[str, float]
         Everything in ``[particulars]`` (L, U0 and the optional breadth, draft, displacement).
+    speed_scaling : str
+        Speed of the nondimensionalisation: ``"instantaneous"`` U = sqrt(u^2 + v^2) (default)
+        or ``"reference"`` U0 (ship-file key ``particulars.speed_scaling``).
     """
 
     name: str
@@ -104,6 +109,7 @@ class Ship:
     coefficients: Mapping[str, float]
     rudder: RudderLimits
     particulars: Mapping[str, float]
+    speed_scaling: str = "instantaneous"
 
     @property
     def mass_matrix(self) -> NDArray[np.float64]:
@@ -180,6 +186,7 @@ def parse_ship(text: str, origin: str = "<string>") -> Ship:
     for key in _TOP_LEVEL:
         if not isinstance(document.get(key), str):
             raise InputError(f"{origin}: key {key!r} must be given as a string")
+    scaling = _pop_speed_scaling(document, origin)
     tables = {section: _read_section(document, section, origin) for section in _SECTIONS}
     particulars, mass, rudder = tables["particulars"], tables["mass"], tables["rudder"]
     return Ship(
@@ -198,7 +205,22 @@ def parse_ship(text: str, origin: str = "<string>") -> Ship:
             time_constant=rudder["time_constant_s"],
         ),
         particulars=MappingProxyType(particulars),
+        speed_scaling=scaling,
     )
+
+
+def _pop_speed_scaling(document: dict[str, Any], origin: str) -> str:
+    """Remove and check the text key ``particulars.speed_scaling`` (default instantaneous)."""
+    table = document.get("particulars")
+    if not isinstance(table, dict):
+        return SPEED_SCALINGS[0]  # the missing table is reported by _read_section
+    scaling = table.pop("speed_scaling", SPEED_SCALINGS[0])
+    if scaling not in SPEED_SCALINGS:
+        raise InputError(
+            f"{origin}: key particulars.speed_scaling must be one of {', '.join(SPEED_SCALINGS)}"
+            f", got {scaling!r}"
+        )
+    return str(scaling)
 
 
 def _read_section(document: dict[str, Any], section: str, origin: str) -> dict[str, float]:
