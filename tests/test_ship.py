@@ -66,7 +66,7 @@ def test_user_ship_file_loads_by_path(tmp_path, mariner):
     path = tmp_path / "myship.toml"
     path.write_text(_mariner_text().replace('name = "Mariner"', 'name = "Copy"'))
     ship = load_ship(path)
-    assert ship.name == "Copy"
+    assert ship.name == "Copy" and ship.model.speed_scaling == "instantaneous"
     np.testing.assert_array_equal(ship.coefficient_vector(), mariner.coefficient_vector())
 
 
@@ -97,6 +97,12 @@ def test_user_ship_file_loads_by_path(tmp_path, mariner):
         (lambda s: s.replace("L = 160.93", "L = -160.93"), "particulars.L must be positive"),
         (lambda s: s.replace("m = 798e-5", "mass = 798e-5"), "unknown key(s) in [mass]: mass"),
         (lambda s: s.replace("[rudder]", "[rudders]"), "unknown key(s) rudders"),
+        (
+            lambda s: s.replace(
+                "[particulars]", '[model]\nspeed_scaling = "nominal"\n\n[particulars]'
+            ),
+            "speed_scaling 'nominal' is not one of instantaneous, reference",
+        ),
     ],
 )
 def test_bad_ship_files_name_the_key_and_the_file(tmp_path, edit, message):
@@ -106,6 +112,18 @@ def test_bad_ship_files_name_the_key_and_the_file(tmp_path, edit, message):
         load_ship(path)
     assert message in str(err.value)
     assert str(path) in str(err.value)
+
+
+def test_model_table_sets_the_speed_scaling(tmp_path):
+    path = tmp_path / "reference.toml"
+    path.write_text(
+        _mariner_text().replace(
+            "[particulars]", '[model]\nspeed_scaling = "reference"\n\n[particulars]'
+        )
+    )
+    ship = load_ship(path)
+    assert ship.model.speed_scaling == "reference"
+    assert ship.model.coefficient_names == ship.model.coefficient_names[:40]
 
 
 def test_missing_table_and_unknown_ship_name():

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
-from shipid.terms import EQUATIONS, TERMS, VARIABLES, Term
+from shipid.terms import EQUATIONS, TERMS, VARIABLES, Term, kernel_tables
 
 SpeedScaling = Literal["instantaneous", "reference"]
 SPEED_SCALINGS: tuple[str, ...] = ("instantaneous", "reference")
@@ -165,9 +165,7 @@ class Model:
 
     def kernel_tables(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """Exponents, shape (n, 4), and equation index 0/1/2, shape (n,), for the kernels."""
-        powers = np.array([term.powers for term in self.terms], dtype=np.int64).reshape(-1, 4)
-        equation = np.array([EQUATIONS.index(t.equation) for t in self.terms], dtype=np.int64)
-        return powers, equation
+        return kernel_tables(self.terms)
 
     def to_spec(self) -> dict[str, Any]:
         """``{name, speed_scaling, terms}``: what :func:`model_from_spec` reads back."""

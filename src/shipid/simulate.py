@@ -36,7 +36,6 @@ from shipid.manoeuvres import (
     validate_against_limit,
 )
 from shipid.ship import Ship
-from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
 
 _N_OUTPUT = 8  # x, y, psi, u, v, r, delta, delta_c
@@ -127,13 +126,32 @@ def _coefficient_sets(ship: Ship, coefficients: ArrayLike | None) -> NDArray[np.
     if coefficients is None:
         return ship.coefficient_vector()[None, :]
     sets = np.atleast_2d(np.asarray(coefficients, dtype=float))
-    if sets.ndim != 2 or sets.shape[1] != len(COEFFICIENT_NAMES):
+    n_terms = ship.model.n_coefficients
+    if sets.ndim != 2 or sets.shape[1] != n_terms:
         raise InputError(
-            f"coefficients must have shape (n_sets, {len(COEFFICIENT_NAMES)}), got {sets.shape}"
+            f"coefficients must have shape (n_sets, {n_terms}) for model {ship.model.name!r}, "
+            f"got {sets.shape}"
         )
     if not np.all(np.isfinite(sets)):
         raise InputError("coefficients contain NaN or infinite values")
     return sets
+
+
+def _starboard_signs(ship: Ship, sets: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per coefficient set, the model rudder sign that turns to starboard, shape (n_sets,).
+
+    The ship file's ``starboard_sign`` if it gives one, else the sign of each set's Nd.
+    """
+    if ship.starboard_sign is not None:
+        return np.full(len(sets), float(ship.starboard_sign))
+    if "Nd" not in ship.model.coefficient_names:
+        raise InputError(
+            f"ship {ship.name!r}: give [rudder] starboard_sign (its model has no Nd to infer it)"
+        )
+    signs = np.sign(sets[:, ship.model.coefficient_names.index("Nd")])
+    if np.any(signs == 0):
+        raise InputError("coefficient Nd is zero: the rudder cannot turn the ship")
+    return signs
 
 
 def simulate(
@@ -158,7 +176,7 @@ def simulate(
     rate : float
         Output sampling rate, Hz.
     coefficients : array_like, shape (40,) or (n_sets, 40), optional
-        Coefficient vectors in :data:`shipid.terms.TERMS` order replacing the ship's.
+        Coefficient vectors in the order of the ship's model (:attr:`Ship.model`) replacing its own.
         Manoeuvres and coefficient sets pair up like numpy broadcasting: one of either is
         used with every one of the other, otherwise their counts must match.
     max_step : float
@@ -178,6 +196,39 @@ def simulate(
     )
     manoeuvres = list(manoeuvre) if isinstance(manoeuvre, Sequence) else [manoeuvre]
     sets = _coefficient_sets(ship, coefficients)
+    starts = _initial_states(initial)
+    single = single and len(starts) == 1
+    trials, _ = _simulate_batch(ship, manoeuvres, sets, starts, duration, rate, max_step)
+    return trials[0] if single else trials
+
+
+def simulate_sensitivities(
+    ship: Ship,
+    manoeuvres: Sequence[Manoeuvre],
+    *,
+    coefficients: ArrayLike | None = None,
+    initial: ArrayLike | None = None,
+    duration: float = 300.0,
+    rate: float = 2.0,
+    max_step: float = 0.05,
+) -> tuple[list[Trial], NDArray[np.float64]]:
+    """Simulate a batch like :func:`simulate`, with the exact derivatives of every sample.
+
+    Returns the trials and ``sensitivity``, shape (B, n_samples, 7, n_terms + 7):
+    ``sensitivity[b, k, i, j]`` is d state_i / d theta_j at sample k of trial b, the state
+    ``[du, v, r, x, y, psi, delta]`` (:data:`shipid.dynamics.STATE_NAMES`, SI units) and
+    ``theta`` the n_terms coefficients followed by the 7 initial states.  They are the exact
+    derivatives of the discrete RK4 solution, zig-zag reversal times included.
+    """
+    sets = _coefficient_sets(ship, coefficients)
+    starts = _initial_states(initial)
+    return _simulate_batch(
+        ship, list(manoeuvres), sets, starts, duration, rate, max_step, sensitivities=True
+    )
+
+
+def _initial_states(initial: ArrayLike | None) -> NDArray[np.float64]:
+    """Initial states as (n, 7), the straight approach at U0 from the origin when None."""
     starts = (
         np.zeros((1, N_STATES)) if initial is None else np.atleast_2d(np.asarray(initial, float))
     )
@@ -185,9 +236,7 @@ def simulate(
         raise InputError(
             f"initial must hold finite states of shape (n, {N_STATES}), got {starts.shape}"
         )
-    single = single and len(starts) == 1
-    trials = _simulate_batch(ship, manoeuvres, sets, starts, duration, rate, max_step)
-    return trials[0] if single else trials
+    return starts
 
 
 def initial_state(trial: Trial, ship: Ship, index: int = 0) -> NDArray[np.float64]:
@@ -217,7 +266,10 @@ def _simulate_batch(
     duration: float,
     rate: float,
     max_step: float,
-) -> list[Trial]:
+    sensitivities: bool = False,
+) -> tuple[list[Trial], NDArray[np.float64]]:
+    """The trials and, if asked, their sensitivities (B, n_samples, 7, n_terms + 7), else an
+    empty (B, n_samples, 7, 0) array; see :func:`simulate_sensitivities`."""
     duration = _positive(duration, "duration")
     rate = _positive(rate, "rate")
     max_step = _positive(max_step, "max_step")
@@ -236,14 +288,14 @@ def _simulate_batch(
     n_samples = math.floor(duration * rate - 1e-9) + 1
     interval = 1.0 / rate
     stride = max(1, math.ceil(interval / max_step - 1e-9))
-    starboard = np.sign(sets[:, COEFFICIENT_NAMES.index("Nd")])
-    if np.any(starboard == 0):
-        raise InputError("coefficient Nd is zero: the rudder cannot turn the ship")
-    enc = _encode(manoeuvres, starboard)
+    enc = _encode(manoeuvres, _starboard_signs(ship, sets))
     out = np.empty((size, n_samples, _N_OUTPUT))
+    n_columns = sets.shape[1] + N_STATES if sensitivities else 0
+    sens = np.empty((size, n_samples, N_STATES, n_columns))
     integrate_batch(
         np.array(np.broadcast_to(starts, (size, N_STATES)), order="C"),
         sets,
+        *ship.model.kernel_tables(),
         ship_parameters(ship),
         enc.kind,
         enc.execute_time,
@@ -258,9 +310,10 @@ def _simulate_batch(
         interval / stride,
         stride,
         out,
+        sens,
     )
     time = np.linspace(0.0, (n_samples - 1) * interval, n_samples)
-    return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)]
+    return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)], sens
 
 
 def _to_trial(time: NDArray[np.float64], samples: NDArray[np.float64], name: str) -> Trial:
