@@ -255,3 +255,15 @@ def test_model_key_is_stored():
 def test_starboard_sign_without_file_value_or_nd_is_an_error(mariner):
     with pytest.raises(InputError, match="starboard rudder sign is unknown"):
         mariner.with_coefficients({"Nd": 0.0}).starboard_rudder_sign()
+
+
+def test_simulate_cli_names_a_partial_coefficient_file(tmp_path):
+    partial = tmp_path / "partial.json"
+    partial.write_text('{"coefficients": {"Nd": -0.001}}')
+    out = tmp_path / "t.csv"
+    args = ["simulate", "--ship", "kvlcc2", "--rudder", "35", "--coefficients", str(partial)]
+    result = CliRunner().invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 2
+    message = " ".join(result.stderr.split())  # the console wraps long lines
+    assert f"{partial}: ship 'KVLCC2' has no coefficients of its own" in message
+    assert not out.exists()

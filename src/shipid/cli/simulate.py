@@ -47,7 +47,13 @@ ShipOption = Annotated[str, typer.Option(help="Built-in ship name or path of a T
 def load_ship_with(ship: str, coefficients: Path | None) -> Ship:
     """The ship, with hydrodynamic coefficients replaced from a JSON file if one is given."""
     loaded = load_ship(ship)
-    return loaded.with_coefficients(load_coefficients(coefficients)) if coefficients else loaded
+    if coefficients is None:
+        return loaded
+    values = load_coefficients(coefficients)
+    try:
+        return loaded.with_coefficients(values)
+    except InputError as error:  # e.g. a partial set for a ship without coefficients
+        raise InputError(f"{coefficients}: {error}") from None
 
 
 def positive_radians(degrees: float, flag: str) -> float:
