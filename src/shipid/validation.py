@@ -147,13 +147,17 @@ def approach_speed(trial: Trial) -> float:
     return float(np.mean(trial.u[: max(k, 1)]))
 
 
-def measured_rudder(trial: Trial) -> RudderSequence:
-    """The trial's commanded rudder as a rudder sequence on its own time axis (from 0)."""
+def measured_rudder(trial: Trial, max_angle: float) -> RudderSequence:
+    """The trial's commanded rudder as a rudder sequence on its own time axis (from 0).
+
+    Commands beyond the ship's limit ``max_angle`` (rad), as a measured plateau may be by a
+    fraction of a degree, are saturated there, as the steering gear would.
+    """
     changes = np.flatnonzero(np.diff(trial.delta_c)) + 1
     knots = np.concatenate([[0], changes])
     return RudderSequence(
         time=trial.t[knots] - trial.t[0],
-        command=trial.delta_c[knots],
+        command=np.clip(trial.delta_c[knots], -max_angle, max_angle),
         name=trial.name or "measured",
     )
 
@@ -166,13 +170,14 @@ def predict_measured(
     The ship is expanded about the trial's own approach speed (:func:`approach_speed`), the
     record starts from the measured first sample (position, heading, u, v, r, rudder angle)
     and the rudder follows the trial's ``delta_c`` through the ship's actuator.  Samples at
-    the trial's own interval from t = 0; raises :class:`InputError` if the simulation diverges.
+    the trial's own interval from t = 0 (see :func:`measured_rudder` for commands beyond the
+    rudder limit); raises :class:`InputError` if the simulation diverges.
     """
     own = replace(ship, U0=approach_speed(trial))
     interval = trial.sample_interval
     predicted = simulate(
         own,
-        measured_rudder(trial),
+        measured_rudder(trial, ship.rudder.max_angle),
         duration=len(trial) * interval,
         rate=1.0 / interval,
         coefficients=coefficients,
