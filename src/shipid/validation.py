@@ -163,21 +163,33 @@ def measured_rudder(trial: Trial, max_angle: float) -> RudderSequence:
 
 
 def predict_measured(
-    ship: Ship, coefficients: NDArray[np.float64], trial: Trial, *, max_step: float = 0.05
+    ship: Ship,
+    coefficients: NDArray[np.float64],
+    trial: Trial,
+    *,
+    closed_loop: bool = False,
+    max_step: float = 0.05,
 ) -> Trial:
-    """Simulate a measured trial from its measured initial state with its commanded rudder.
+    """Simulate a measured trial from its measured initial state.
 
-    The ship is expanded about the trial's own approach speed (:func:`approach_speed`), the
-    record starts from the measured first sample (position, heading, u, v, r, rudder angle)
-    and the rudder follows the trial's ``delta_c`` through the ship's actuator.  Samples at
-    the trial's own interval from t = 0 (see :func:`measured_rudder` for commands beyond the
-    rudder limit); raises :class:`InputError` if the simulation diverges.
+    The ship is expanded about the trial's own approach speed (:func:`approach_speed`) and
+    the record starts from the measured first sample (position, heading, u, v, r, rudder
+    angle).  Open loop (default), the rudder follows the trial's ``delta_c`` through the
+    ship's actuator (:func:`measured_rudder`).  ``closed_loop`` replays a zig-zag as the
+    manoeuvre it was (:func:`measured_zigzag`): the rudder is reversed when the *predicted*
+    heading reaches the check angle, so overshoots compare like with like.  Samples at the
+    trial's own interval from t = 0; raises :class:`InputError` if the simulation diverges.
     """
     own = replace(ship, U0=approach_speed(trial))
     interval = trial.sample_interval
+    manoeuvre: Manoeuvre = (
+        measured_zigzag(trial, ship)
+        if closed_loop
+        else measured_rudder(trial, ship.rudder.max_angle)
+    )
     predicted = simulate(
         own,
-        measured_rudder(trial, ship.rudder.max_angle),
+        manoeuvre,
         duration=len(trial) * interval,
         rate=1.0 / interval,
         coefficients=coefficients,
@@ -188,6 +200,21 @@ def predict_measured(
     return predicted
 
 
+def measured_zigzag(trial: Trial, ship: Ship) -> ZigZag:
+    """The zig-zag a measured record performs: its first order's rudder angle and side, the
+    check heading of :func:`shipid.metrics.zigzag_metrics`, the measured execute time."""
+    start = execute_index(trial)
+    metrics = zigzag_metrics(trial)
+    order = float(trial.delta_c[start])
+    rudder = min(abs(order), ship.rudder.max_angle)
+    return ZigZag(
+        rudder,
+        math.radians(metrics.heading_deg),
+        first="starboard" if order * ship.starboard_rudder_sign() > 0 else "port",
+        execute_time=float(trial.t[start] - trial.t[0]),
+    )
+
+
 def compare_measured(
     ship: Ship,
     coefficients: NDArray[np.float64],
@@ -196,7 +223,8 @@ def compare_measured(
 ) -> list[MeasuredComparison]:
     """Predict each measured trial (:func:`predict_measured`) and compare it with the record.
 
-    A turn is judged up to its second order (the pull-out that ends it), a zig-zag over its
+    A turn is replayed with its measured rudder and judged up to its second order (the
+    pull-out that ends it); a zig-zag is flown closed loop (:func:`measured_zigzag`) over its
     whole record.  A divergent prediction is reported, not raised.
     """
     return [_compare_measured(ship, coefficients, trial, envelope) for trial in trials]
@@ -211,7 +239,9 @@ def _compare_measured(
     stop = _turn_end(trial)
     kind = "turning" if stop is not None else "zigzag"
     try:
-        predicted: Trial | None = predict_measured(ship, coefficients, trial)
+        predicted: Trial | None = predict_measured(
+            ship, coefficients, trial, closed_loop=kind == "zigzag"
+        )
         problem = None
     except InputError as err:
         predicted, problem = None, str(err)

@@ -4,6 +4,7 @@ The CLI is thin: it parses options (angles in degrees), calls the library and pr
 input ends with a message on stderr and exit code 2, and no output file is written.
 """
 
+from shipid.cli import casestudy as _casestudy  # noqa: F401
 from shipid.cli import identify as _identify  # noqa: F401
 from shipid.cli import import_ as _import  # noqa: F401
 from shipid.cli import reproduce as _reproduce  # noqa: F401  (registers its commands)

@@ -1,0 +1,232 @@
+"""Case studies on measured trials: import, identify on some, predict the others, report.
+
+A case file (TOML) describes one study once; ``shipid casestudy NAME|CASE.toml --data DIR``
+runs it.  The packaged ``kvlcc2`` case is the SIMMAN 2008 KVLCC2 free-running tests::
+
+    name = "kvlcc2"                      # short name, used in file names
+    title = "..."                        # the report's title
+    ship = "kvlcc2"                      # built-in ship or a ship file (relative to the case)
+    data = "../shared/data/kvlcc2"       # default data folder (relative to the working dir)
+
+    [sources.hsva]                       # one table per group of files
+    format = "hsva"                      # built-in format or a format file (relative to case)
+    files = ["hsva/*.dat"]               # globs relative to the data folder
+    description = "..."
+
+    [identify]
+    train = ["hsva"]                     # the sources the model is identified from
+    derivative = "savgol"                # acceleration estimator
+    method = "ols"                       # regression estimator
+    why = "..."                          # the reason for this choice, for the report
+
+    [anchor]                             # a published result to compare with (optional)
+    source = "..."
+    advance_pct = [1.8, 2.0]             # |error| range, % of measured
+    tactical_diameter_pct = [3.1, 6.2]
+
+Every source not trained on is predicted: each trial from its measured initial state with its
+measured rudder (:func:`shipid.validation.compare_measured`).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from shipid.errors import InputError
+from shipid.identification.checks import PhysicalCheck, physical_checks
+from shipid.identification.fit import fit_problem
+from shipid.identification.regression import build_problem
+from shipid.identification.results import IdentifiedCoefficients
+from shipid.io.formats import Format, load_format
+from shipid.io.importer import import_trials
+from shipid.ship import Ship, load_ship
+from shipid.trial import Trial
+from shipid.validation import MeasuredComparison, StateEnvelope, approach_speed, compare_measured
+
+Progress = Callable[[str], None]
+BUILTIN_CASES: tuple[str, ...] = ("kvlcc2",)
+_KEYS = {"name", "title", "ship", "data", "sources", "identify", "anchor", "description"}
+_SOURCE_KEYS = {"format", "files", "description"}
+_IDENTIFY_KEYS = {"train", "derivative", "method", "why"}
+
+
+@dataclass(frozen=True)
+class Source:
+    """A group of measured files read with one format."""
+
+    name: str
+    format: Format
+    files: tuple[str, ...]
+    description: str
+
+
+@dataclass(frozen=True)
+class Case:
+    """A case study as its file describes it (see the module docstring)."""
+
+    name: str
+    title: str
+    description: str
+    ship: Ship
+    data: Path
+    sources: tuple[Source, ...]
+    train: tuple[str, ...]
+    derivative: str
+    method: str
+    why: str
+    anchor: Mapping[str, Any]
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """What :func:`run_case` found.
+
+    Attributes
+    ----------
+    case : Case
+    trials : Mapping[str, list of Trial]
+        The imported trials of each source.
+    identified : IdentifiedCoefficients
+    checks : list of PhysicalCheck
+    envelope : StateEnvelope
+        The primed states the training trials covered.
+    predictions : list of MeasuredComparison
+        Every trial not trained on, predicted and compared.
+    """
+
+    case: Case
+    trials: Mapping[str, list[Trial]]
+    identified: IdentifiedCoefficients
+    checks: list[PhysicalCheck]
+    envelope: StateEnvelope
+    predictions: list[MeasuredComparison]
+
+    @property
+    def training(self) -> list[Trial]:
+        return [t for name in self.case.train for t in self.trials[name]]
+
+
+def load_case(case: str | Path) -> Case:
+    """A packaged case by name (``"kvlcc2"``) or a case file by path."""
+    if isinstance(case, str) and case in BUILTIN_CASES:
+        resource = resources.files("shipid.cases") / f"{case}.toml"
+        return parse_case(resource.read_text(encoding="utf-8"), f"built-in case {case!r}", None)
+    path = Path(case)
+    if not path.is_file():
+        raise InputError(
+            f"case {str(case)!r} is neither a built-in case ({', '.join(BUILTIN_CASES)}) "
+            "nor an existing case file"
+        )
+    return parse_case(path.read_text(encoding="utf-8"), str(path), path.parent)
+
+
+def parse_case(text: str, origin: str, folder: Path | None) -> Case:
+    """Parse a case file; ``folder`` resolves its relative ship and format paths."""
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"{origin}: invalid TOML: {err}") from None
+    _only(document, _KEYS, origin)
+    sources = document.get("sources")
+    if not isinstance(sources, dict) or not sources:
+        raise InputError(f"{origin}: needs at least one [sources.NAME] table")
+    parsed = tuple(_source(name, table, origin, folder) for name, table in sources.items())
+    identify = document.get("identify", {})
+    _only(identify, _IDENTIFY_KEYS, f"{origin} [identify]")
+    train = tuple(identify.get("train", ()))
+    unknown = sorted(set(train) - {s.name for s in parsed})
+    if not train or unknown:
+        raise InputError(
+            f"{origin}: [identify] train must name sources of the case "
+            f"({', '.join(s.name for s in parsed)}), got {list(train)}"
+        )
+    ship = str(document.get("ship", ""))
+    return Case(
+        name=str(document.get("name", "case")),
+        title=str(document.get("title", document.get("name", "case study"))),
+        description=str(document.get("description", "")),
+        ship=load_ship(_relative(ship, folder)),
+        data=Path(str(document.get("data", "."))),
+        sources=parsed,
+        train=train,
+        derivative=str(identify.get("derivative", "savgol")),
+        method=str(identify.get("method", "ols")),
+        why=str(identify.get("why", "")),
+        anchor=dict(document.get("anchor", {})),
+    )
+
+
+def _only(table: object, allowed: set[str], where: str) -> None:
+    if not isinstance(table, dict):
+        raise InputError(f"{where} must be a table")
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise InputError(f"{where}: unknown key(s) {', '.join(unknown)}")
+
+
+def _relative(name: str, folder: Path | None) -> str:
+    """A built-in name as it is; a path relative to the case file's folder."""
+    if folder is None or not name.endswith(".toml"):
+        return name
+    return str(folder / name)
+
+
+def _source(name: str, table: object, origin: str, folder: Path | None) -> Source:
+    where = f"{origin} [sources.{name}]"
+    _only(table, _SOURCE_KEYS, where)
+    assert isinstance(table, dict)
+    files = table.get("files")
+    if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
+        raise InputError(f"{where}: files must be a list of glob patterns")
+    return Source(
+        name=name,
+        format=load_format(_relative(str(table.get("format", "")), folder)),
+        files=tuple(files),
+        description=str(table.get("description", "")),
+    )
+
+
+def _import_source(source: Source, data: Path, ship: Ship) -> list[Trial]:
+    paths = sorted({p for pattern in source.files for p in data.glob(pattern)})
+    if not paths:
+        raise InputError(
+            f"source {source.name!r}: no file matches {', '.join(source.files)} in {data}/ "
+            "(give the data folder with --data)"
+        )
+    return import_trials(paths, source.format, ship)
+
+
+def run_case(
+    case: Case, data: Path | None = None, progress: Progress = lambda message: None
+) -> CaseResult:
+    """Import every source, identify on the training sources, predict every other trial."""
+    folder = case.data if data is None else Path(data)
+    if not folder.is_dir():
+        raise InputError(f"data folder {str(folder)!r} does not exist (give it with --data)")
+    trials = {}
+    for source in case.sources:
+        progress(f"importing {source.name}")
+        trials[source.name] = _import_source(source, folder, case.ship)
+    training = [t for name in case.train for t in trials[name]]
+    progress(f"identifying from {len(training)} trials ({case.derivative}, {case.method})")
+    problem = build_problem(
+        training, case.ship, case.derivative, [approach_speed(t) for t in training]
+    )
+    identified = fit_problem(problem, case.ship, case.method)
+    ship = replace(case.ship, coefficients=identified.values)
+    envelope = StateEnvelope.of(ship, training)
+    held_out = [t for s in case.sources if s.name not in case.train for t in trials[s.name]]
+    progress(f"predicting {len(held_out)} trials not trained on")
+    return CaseResult(
+        case=case,
+        trials=trials,
+        identified=identified,
+        checks=physical_checks(identified.values, case.ship.starboard_rudder_sign()),
+        envelope=envelope,
+        predictions=compare_measured(ship, identified.vector(), held_out, envelope),
+    )

@@ -1,0 +1,272 @@
+"""The case-study report: identified model, physical checks, predictions against measurements.
+
+Writes, under the chosen folder::
+
+    report.md, report.html          the report (the HTML embeds its figures)
+    coefficients/identified.json    the identified model (shipid's coefficient format)
+    tables/predictions.csv          every predicted trial: metrics measured, predicted, errors
+    figures/<trial>.png             measured against predicted, one figure per trial
+    trials/<source>/<trial>.csv     the imported trials (shipid's trial format)
+
+The folder is written in full or not at all (:func:`shipid.files.staged_directory`).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib import pyplot as plt
+from matplotlib.figure import Figure
+
+from shipid.casestudy import CaseResult
+from shipid.files import staged_directory
+from shipid.plotting import save_figure
+from shipid.report.document import Document
+from shipid.validation import MeasuredComparison
+
+_METRIC_LABELS = {
+    "advance_m": "advance",
+    "transfer_m": "transfer",
+    "tactical_diameter_m": "tactical diameter",
+    "speed_loss": "speed loss after 360 deg",
+    "first_overshoot_deg": "1st overshoot",
+    "second_overshoot_deg": "2nd overshoot",
+    "time_to_second_execute_s": "time to 2nd execute",
+}
+
+
+def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path:
+    """Write the case study's folder (see the module docstring); returns its path."""
+    with staged_directory(out, force) as folder:
+        for name, trials in result.trials.items():
+            (folder / "trials" / name).mkdir(parents=True)
+            for trial in trials:
+                trial.to_csv(folder / "trials" / name / f"{trial.name}.csv")
+        (folder / "coefficients").mkdir()
+        result.identified.write_json(folder / "coefficients" / "identified.json")
+        (folder / "tables").mkdir()
+        predictions_table(result).to_csv(folder / "tables" / "predictions.csv", index=False)
+        (folder / "figures").mkdir()
+        for comparison in result.predictions:
+            save_figure(
+                comparison_figure(comparison, result.case.ship.L),
+                folder / "figures" / f"{comparison.name}.png",
+            )
+        document = case_document(result)
+        (folder / "report.md").write_text(document.markdown(), encoding="utf-8")
+        (folder / "report.html").write_text(document.html(folder), encoding="utf-8")
+    return Path(out)
+
+
+def predictions_table(result: CaseResult) -> pd.DataFrame:
+    """One row per predicted metric: trial, metric, measured, predicted, error (% / deg / pp)."""
+    rows = []
+    length = result.case.ship.L
+    for c in result.predictions:
+        for key, (measured, predicted) in c.metrics.items():
+            rows.append(
+                {
+                    "trial": c.name,
+                    "kind": c.kind,
+                    "metric": key,
+                    "measured": measured,
+                    "predicted": predicted,
+                    "error": _error(c, key),
+                    "error_unit": _error_unit(key),
+                    "error_L": c.errors.get(f"{key.removesuffix('_m')}_L")
+                    if key.endswith("_m")
+                    else None,
+                    "heading_rmse_deg": c.heading_rmse_deg,
+                    "diverged": c.problem,
+                    "length_m": length,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _error(c: MeasuredComparison, key: str) -> float | None:
+    if key.endswith("_m"):
+        return c.errors.get(f"{key.removesuffix('_m')}_pct")
+    if key == "speed_loss":
+        return c.errors.get("speed_loss_pp")
+    return c.errors.get(key)
+
+
+def _error_unit(key: str) -> str:
+    if key.endswith("_m"):
+        return "% of measured"
+    if key == "speed_loss":
+        return "percentage points"
+    return "deg" if key.endswith("_deg") else "s"
+
+
+def comparison_figure(c: MeasuredComparison, length: float) -> Figure:
+    """Measured (black) against predicted (red, dashed): track with x (north) up, heading,
+    yaw rate and speed against time."""
+    fig = plt.figure(figsize=(12, 6.5), layout="constrained")
+    grid = fig.add_gridspec(3, 2)
+    track = fig.add_subplot(grid[:, 0])
+    panels = [fig.add_subplot(grid[k, 1]) for k in range(3)]
+    series = [("measured", c.measured, "k", "-")]
+    if c.predicted is not None:
+        series.append(("predicted", c.predicted, "tab:red", "--"))
+    for label, trial, color, style in series:
+        t = trial.t - trial.t[0]
+        track.plot(trial.y, trial.x, style, color=color, label=label)
+        panels[0].plot(t, np.degrees(np.unwrap(trial.psi)), style, color=color, label=label)
+        panels[1].plot(t, np.degrees(trial.r), style, color=color)
+        panels[2].plot(t, trial.U, style, color=color)
+    track.set(xlabel="y, east (m)", ylabel="x, north (m)", title="(a) Track")
+    track.set_aspect("equal", adjustable="datalim")
+    track.legend(loc="best")
+    panels[0].set(ylabel="heading ψ (deg)", title="(b) Heading")
+    panels[1].set(ylabel="yaw rate r (deg/s)", title="(c) Yaw rate")
+    panels[2].set(xlabel="time (s)", ylabel="speed U (m/s)", title="(d) Speed")
+    for ax in (track, *panels):
+        ax.grid(True, alpha=0.3)
+    rmse = "" if c.heading_rmse_deg is None else f", heading RMSE {c.heading_rmse_deg:.2f} deg"
+    verdict = f" — prediction diverged: {c.problem}" if c.problem else rmse
+    fig.suptitle(f"{c.name} ({c.kind}), L = {length:g} m{verdict}")
+    return fig
+
+
+def case_document(result: CaseResult) -> Document:
+    """The report: data, the identified model and its checks, predictions, the anchor."""
+    case = result.case
+    doc = Document(case.title)
+    if case.description:
+        doc.paragraph(case.description)
+    doc.heading("1. Data")
+    doc.table(_data_table(result))
+    doc.heading("2. Identification")
+    doc.paragraph(
+        f"Trained on {', '.join(case.train)} ({len(result.training)} trials); "
+        f"model {case.ship.model.describe()}; accelerations by `{case.derivative}`, "
+        f"regression `{case.method}`, each trial primed about its own approach speed.  " + case.why
+    )
+    doc.table(_checks_table(result), floatfmt=".4g")
+    doc.paragraph(
+        "Physical sign checks (see `shipid.identification.checks`): a failed check is "
+        "reported, not corrected."
+    )
+    doc.heading("3. Predictions of trials not trained on")
+    doc.paragraph(
+        "Each trial is simulated from its measured initial state.  Turns replay the measured "
+        "rudder command and are judged up to the pull-out; zig-zags are flown closed loop "
+        "(the rudder reverses when the *predicted* heading reaches the check angle).  Errors "
+        "are predicted minus measured: distances in % of the measured value and in ship "
+        "lengths L, speed loss in percentage points, overshoots in degrees.  Heading RMSE is "
+        "over the first 360 deg of a turn and the whole record of a zig-zag."
+    )
+    doc.table(_summary_table(result), floatfmt=".3g")
+    outside = [(c.name, m) for c in result.predictions for m in c.outside_training]
+    if outside:
+        doc.paragraph(
+            "**Extrapolation.** The predictions leave the states the training trials covered: "
+            + "; ".join(f"{name}: {message}" for name, message in outside)
+            + "."
+        )
+    if case.anchor:
+        doc.heading("4. Against the published anchor")
+        doc.paragraph(_anchor_text(result))
+    doc.heading("Figures")
+    for k, c in enumerate(result.predictions, start=1):
+        doc.figure(
+            f"figures/{c.name}.png",
+            f"Figure {k}: {c.name}, measured (black) and predicted (red, dashed).",
+        )
+    return doc
+
+
+def _data_table(result: CaseResult) -> pd.DataFrame:
+    rows = []
+    for source in result.case.sources:
+        role = "training" if source.name in result.case.train else "prediction"
+        for trial in result.trials[source.name]:
+            rows.append(
+                {
+                    "source": source.name,
+                    "trial": trial.name,
+                    "role": role,
+                    "samples": str(len(trial)),
+                    "duration (s)": float(trial.t[-1] - trial.t[0]),
+                    "interval (s)": trial.sample_interval,
+                    "approach u (m/s)": float(trial.u[0]),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _checks_table(result: CaseResult) -> pd.DataFrame:
+    return pd.DataFrame(
+        [
+            {
+                "coefficient": c.name,
+                "identified": c.value,
+                "expected sign": c.expected,
+                "check": "pass" if c.passed else "**FAIL**",
+                "why": c.meaning,
+            }
+            for c in result.checks
+        ]
+    )
+
+
+def _summary_table(result: CaseResult) -> pd.DataFrame:
+    rows = []
+    for c in result.predictions:
+        for key, (measured, predicted) in c.metrics.items():
+            error = _error(c, key)
+            rows.append(
+                {
+                    "trial": c.name,
+                    "metric": _METRIC_LABELS.get(key, key),
+                    "measured": _display(key, measured),
+                    "predicted": "diverged" if c.problem else _display(key, predicted),
+                    "error": "—" if error is None else f"{error:+.2f} {_short_unit(key)}",
+                    "error (L)": _lengths(c, key),
+                    "heading RMSE (deg)": "—"
+                    if c.heading_rmse_deg is None
+                    else f"{c.heading_rmse_deg:.2f}",
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _display(key: str, value: float | None) -> str:
+    if value is None or not math.isfinite(value):
+        return "not reached"
+    if key == "speed_loss":
+        return f"{100 * value:.1f} %"
+    unit = {"_m": " m", "_deg": " deg", "_s": " s"}
+    suffix = next((u for s, u in unit.items() if key.endswith(s)), "")
+    return f"{value:.1f}{suffix}"
+
+
+def _short_unit(key: str) -> str:
+    if key.endswith("_m"):
+        return "%"
+    return "pp" if key == "speed_loss" else ("deg" if key.endswith("_deg") else "s")
+
+
+def _lengths(c: MeasuredComparison, key: str) -> str:
+    value = c.errors.get(f"{key.removesuffix('_m')}_L") if key.endswith("_m") else None
+    return "—" if value is None else f"{value:+.3f}"
+
+
+def _anchor_text(result: CaseResult) -> str:
+    anchor = result.case.anchor
+    turns = [c for c in result.predictions if c.kind == "turning"]
+    ours = []
+    for key, label in (("advance_pct", "advance"), ("tactical_diameter_pct", "tactical diameter")):
+        published = anchor.get(key)
+        values = [abs(c.errors[key]) for c in turns if key in c.errors]
+        if published and values:
+            ours.append(
+                f"{label}: published {published[0]:g}-{published[1]:g} %, "
+                f"here {min(values):.1f}-{max(values):.1f} %"
+            )
+    return f"{anchor.get('source', '')}.  Absolute errors on the turns: " + "; ".join(ours) + "."
