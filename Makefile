@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce test lint benchmark benchmark-identify clean
+.PHONY: reproduce kvlcc2 test lint benchmark benchmark-identify clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -16,6 +16,9 @@ $(STAMP): pyproject.toml
 
 reproduce: $(STAMP)
 	$(BIN)/shipid reproduce --out results --force
+
+kvlcc2: $(STAMP)
+	$(BIN)/shipid casestudy kvlcc2 --data ../shared/data/kvlcc2 --out results-kvlcc2 --force
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -1,0 +1,137 @@
+"""The case study end to end: simulated "measured" trials, identified, predicted, reported."""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from io_fixtures import format_dict, source_columns, toml_text, write_source
+from shipid.casestudy import load_case, run_case
+from shipid.cli import app
+from shipid.errors import InputError
+from shipid.manoeuvres import Turning, ZigZag
+from shipid.report.casestudy import write_case
+from shipid.ship import load_ship
+from shipid.simulate import simulate
+
+rad = math.radians
+KVLCC2_DATA = Path(__file__).parents[1] / ".." / "shared" / "data" / "kvlcc2"
+
+
+def _write_trials(folder: Path, manoeuvres, duration: float) -> None:
+    folder.mkdir(parents=True)
+    trials = simulate(load_ship("mariner"), manoeuvres, duration=duration, rate=2)
+    for trial in trials:
+        write_source(folder / f"{trial.name}.txt", source_columns(trial))
+
+
+@pytest.fixture(scope="module")
+def case_folder(tmp_path_factory) -> Path:
+    """A case on the simulated Mariner: four zig-zags to train, a turn and a zig-zag to predict."""
+    root = tmp_path_factory.mktemp("case")
+    _write_trials(
+        root / "data" / "train",
+        [
+            ZigZag(rad(10), rad(10), "starboard", execute_time=10),
+            ZigZag(rad(20), rad(20), "port", execute_time=10),
+            ZigZag(rad(20), rad(20), "starboard", execute_time=10),
+            ZigZag(rad(15), rad(15), "port", execute_time=10),
+        ],
+        duration=300,
+    )
+    _write_trials(
+        root / "data" / "test",
+        [Turning(rad(35), "starboard", execute_time=10), ZigZag(rad(10), rad(10), "port", 10)],
+        duration=400,
+    )
+    mariner = (resources.files("shipid.ships") / "mariner.toml").read_text()
+    unknown = mariner.split("[coefficients]")[0].replace(
+        "[rudder]", "[rudder]\nstarboard_sign = -1"
+    )
+    (root / "ship.toml").write_text(unknown.replace('name = "Mariner"', 'name = "Unknown"'))
+    (root / "lab.toml").write_text(toml_text(format_dict()))
+    (root / "case.toml").write_text(
+        'name = "sim"\ntitle = "Simulated Mariner"\nship = "ship.toml"\ndata = "data"\n'
+        '[sources.train]\nformat = "lab.toml"\nfiles = ["train/*.txt"]\n'
+        '[sources.test]\nformat = "lab.toml"\nfiles = ["test/*.txt"]\n'
+        '[identify]\ntrain = ["train"]\nderivative = "central4"\nmethod = "ols"\n'
+    )
+    return root
+
+
+@pytest.fixture(scope="module")
+def result(case_folder):
+    return run_case(load_case(case_folder / "case.toml"), case_folder / "data")
+
+
+def test_exact_structure_and_clean_data_predict_what_was_not_trained_on(result):
+    turn, zigzag = sorted(result.predictions, key=lambda c: c.kind)
+    assert (turn.kind, zigzag.kind) == ("turning", "zigzag")
+    assert turn.problem is None and zigzag.problem is None
+    for key in ("advance_pct", "transfer_pct", "tactical_diameter_pct"):
+        assert abs(turn.errors[key]) < 0.5, key
+    assert abs(zigzag.errors["first_overshoot_deg"]) < 0.1
+    assert abs(zigzag.errors["second_overshoot_deg"]) < 0.1
+    assert turn.heading_rmse_deg < 0.5
+    assert all(check.passed for check in result.checks)
+
+
+def test_the_report_folder_holds_everything(result, tmp_path):
+    folder = write_case(result, tmp_path / "out")
+    assert (folder / "report.html").read_text().count("data:image/png;base64") == 2
+    assert (folder / "coefficients" / "identified.json").is_file()
+    assert len(list((folder / "trials" / "train").glob("*.csv"))) == 4
+    table = (folder / "tables" / "predictions.csv").read_text()
+    assert "tactical_diameter_m" in table and "second_overshoot_deg" in table
+
+
+def test_cli_runs_a_case_file_and_refuses_a_bad_one(case_folder, tmp_path):
+    runner = CliRunner()
+    bad = case_folder / "bad.toml"
+    bad.write_text((case_folder / "case.toml").read_text().replace('["train"]', '["trian"]'))
+    outcome = runner.invoke(app, ["casestudy", str(bad), "--out", str(tmp_path / "bad")])
+    assert outcome.exit_code == 2
+    assert "train must name sources of the case" in " ".join(outcome.output.split())
+    assert not (tmp_path / "bad").exists()
+    missing = runner.invoke(
+        app,
+        [
+            "casestudy",
+            str(case_folder / "case.toml"),
+            "--data",
+            str(tmp_path / "none"),
+            "--out",
+            str(tmp_path / "x"),
+        ],
+    )
+    assert missing.exit_code == 2 and "does not exist" in " ".join(missing.output.split())
+
+
+def test_unknown_case_and_keys_are_named(case_folder):
+    with pytest.raises(InputError, match="neither a built-in case"):
+        load_case("no-such-case")
+    text = (case_folder / "case.toml").read_text().replace("[identify]", "[identify]\nsmooth = 1")
+    (case_folder / "extra.toml").write_text(text)
+    with pytest.raises(InputError, match="unknown key"):
+        load_case(case_folder / "extra.toml")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not KVLCC2_DATA.is_dir(), reason="the KVLCC2 data are not beside the repo")
+def test_kvlcc2_case_predicts_the_marin_turns_without_divergence():
+    result = run_case(load_case("kvlcc2"), KVLCC2_DATA)
+    turns = [c for c in result.predictions if c.kind == "turning"]
+    zigzags = [c for c in result.predictions if c.kind == "zigzag"]
+    assert len(turns) == 2 and len(zigzags) == 4
+    assert all(c.problem is None for c in result.predictions)
+    for turn in turns:  # the anchor level (Alexandersson et al. 2022) is 1.8-6.2 %
+        assert abs(turn.errors["advance_pct"]) < 5
+        assert abs(turn.errors["tactical_diameter_pct"]) < 5
+        assert abs(turn.errors["speed_loss_pp"]) < 5
+    assert all(abs(c.errors["first_overshoot_deg"]) < 1.5 for c in zigzags)
+    assert np.isfinite([c.heading_rmse_deg for c in result.predictions]).all()
