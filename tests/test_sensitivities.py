@@ -77,3 +77,43 @@ def test_sensitivities_are_the_derivatives_of_the_rk4_solution(smooth_rudder, ma
         reference = richardson(ship, manoeuvres, j, step) / STATE_SCALE
         error = np.max(np.abs(exact - reference)) / np.max(np.abs(reference))
         assert error < 1e-10, (j, error)
+
+
+def test_initial_only_columns_are_the_initial_state_columns(mariner):
+    zigzag = [ZigZag(rad(15), rad(15), execute_time=2.0)]
+    _, full = simulate_sensitivities(mariner, zigzag, initial=INITIAL, duration=30)
+    _, initial_only = simulate_sensitivities(
+        mariner, zigzag, initial=INITIAL, duration=30, initial_only=True
+    )
+    np.testing.assert_array_equal(initial_only, full[..., len(COEFFICIENT_NAMES) :])
+
+
+def test_refinement_jacobian_matches_differences_of_its_residuals(mariner):
+    """The residual Jacobian (rows: samples and continuity defects; columns: free parameters
+    through a basis and segment states) against central differences of the residuals."""
+    from shipid.identification.refine import OutputErrorProblem, _Objective
+
+    ship = dataclasses.replace(mariner, rudder=dataclasses.replace(mariner.rudder, max_rate=50.0))
+    trials = simulate(ship, [ZigZag(rad(20), rad(20)), Turning(rad(20))], duration=40)
+    problem = OutputErrorProblem(trials, ship, segment=15.0)
+    start = ship.coefficient_vector()
+    basis = np.eye(len(start))[:, [0, 10, 26, 31]]
+    basis[11, 1] = 0.5  # a tie: Yr moves with Yv
+    objective = _Objective(problem, start, basis)
+    theta = np.concatenate(
+        [np.linalg.lstsq(basis, start, rcond=None)[0], problem.measured_states().ravel()]
+    )
+    exact = objective.jacobian(theta)
+    assert exact.shape == (len(objective.residuals(theta)), 4 + 6 * problem.n_segments)
+    scale = np.concatenate([np.abs(theta[:4]), np.tile(STATE_SCALE[:6], problem.n_segments)])
+
+    def central(j, h):
+        step = np.zeros_like(theta)
+        step[j] = h
+        return (objective.residuals(theta + step) - objective.residuals(theta - step)) / (2 * h)
+
+    for j in range(exact.shape[1]):
+        h = 1e-3 * scale[j]
+        reference = (4 * central(j, h / 2) - central(j, h)) / 3
+        error = np.max(np.abs(exact[:, j] - reference)) / np.max(np.abs(reference))
+        assert error < 1e-8, (j, error)

@@ -212,7 +212,8 @@ def state_derivative(state, delta_c, coef, powers, equation, params, out):
 @njit(cache=True)
 def _tangent(state, delta_c, model, params, work, sens, out):
     """``out`` (7, P) = d f / d state @ ``sens`` (7, P) + d f / d coefficients (first n_terms
-    columns), f the state derivative at ``state``; ``work`` from :func:`_work`."""
+    columns if P = n_terms + 7), f the state derivative at ``state``; ``work`` from
+    :func:`_work`."""
     x, mono, dmono, grad = work[2], work[3], work[4], work[5]
     term_node, equation = model[2], model[3]
     length, u_nominal = params[0], params[1]
@@ -255,7 +256,8 @@ def _tangent(state, delta_c, model, params, work, sens, out):
         out[4, p] = sin_psi * s_u + cos_psi * s_v + dy_dpsi * s_psi
         out[5, p] = s_r
         out[6, p] = dd_dd * s_d
-    for k in range(term_node.shape[0]):  # explicit dependence on the coefficients
+    n_coef = term_node.shape[0] if sens.shape[1] > N_STATES else 0  # coefficient columns?
+    for k in range(n_coef):  # explicit dependence on the coefficients
         value = mono[term_node[k]] * scale
         if equation[k] == 0:
             out[0, k] += value / m11
@@ -419,7 +421,8 @@ def integrate_one(
 ):
     """Integrate one manoeuvre; write samples (x, y, psi, u, v, r, delta, delta_c) into ``out``
     (n_out, 8) and, when ``sens_out`` (n_out, 7, P) has P = n_terms + 7 columns, the state's
-    derivatives with respect to the coefficients and the initial state there (P = 0: none).
+    derivatives with respect to the coefficients and the initial state there (P = 7: to the
+    initial state only; P = 0: none).
 
     Rudder orders (schedule knots, the zig-zag execute) and the zig-zag reversals split the
     RK4 step at their exact times, so results do not depend on where the steps fall.
@@ -429,7 +432,7 @@ def integrate_one(
     saved = np.empty_like(state)
     sens = np.zeros((N_STATES, n_sens))
     for i in range(N_STATES if n_sens else 0):
-        sens[i, coef.shape[0] + i] = 1.0
+        sens[i, n_sens - N_STATES + i] = 1.0
     saved_sens = np.empty_like(sens)
     start_time_sens, step_sens = np.zeros(n_sens), np.zeros(n_sens)
     target_sens, fraction_sens = np.zeros(n_sens), np.zeros(n_sens)

@@ -194,19 +194,22 @@ def simulate_sensitivities(
     duration: float = 300.0,
     rate: float = 2.0,
     max_step: float = 0.05,
+    initial_only: bool = False,
 ) -> tuple[list[Trial], NDArray[np.float64]]:
     """Simulate a batch like :func:`simulate`, with the exact derivatives of every sample.
 
     Returns the trials and ``sensitivity``, shape (B, n_samples, 7, n_terms + 7):
     ``sensitivity[b, k, i, j]`` is d state_i / d theta_j at sample k of trial b, the state
     ``[du, v, r, x, y, psi, delta]`` (:data:`shipid.dynamics.STATE_NAMES`, SI units) and
-    ``theta`` the n_terms coefficients followed by the 7 initial states.  They are the exact
-    derivatives of the discrete RK4 solution, zig-zag reversal times included.
+    ``theta`` the n_terms coefficients followed by the 7 initial states (``initial_only``:
+    the 7 initial states alone, shape (B, n_samples, 7, 7)).  They are the exact derivatives
+    of the discrete RK4 solution, zig-zag reversal times included.
     """
     sets = _coefficient_sets(ship, coefficients)
     starts = _initial_states(initial)
+    n_columns = N_STATES + (0 if initial_only else sets.shape[1])
     return _simulate_batch(
-        ship, list(manoeuvres), sets, starts, duration, rate, max_step, sensitivities=True
+        ship, list(manoeuvres), sets, starts, duration, rate, max_step, n_columns
     )
 
 
@@ -249,10 +252,10 @@ def _simulate_batch(
     duration: float,
     rate: float,
     max_step: float,
-    sensitivities: bool = False,
+    n_columns: int = 0,
 ) -> tuple[list[Trial], NDArray[np.float64]]:
-    """The trials and, if asked, their sensitivities (B, n_samples, 7, n_terms + 7), else an
-    empty (B, n_samples, 7, 0) array; see :func:`simulate_sensitivities`."""
+    """The trials and their sensitivities (B, n_samples, 7, n_columns): n_columns is 0 (none),
+    7 (initial states) or n_terms + 7; see :func:`simulate_sensitivities`."""
     duration = _positive(duration, "duration")
     rate = _positive(rate, "rate")
     max_step = _positive(max_step, "max_step")
@@ -276,7 +279,6 @@ def _simulate_batch(
         raise InputError("coefficient Nd is zero: the rudder cannot turn the ship")
     enc = _encode(manoeuvres, starboard)
     out = np.empty((size, n_samples, _N_OUTPUT))
-    n_columns = sets.shape[1] + N_STATES if sensitivities else 0
     sens = np.empty((size, n_samples, N_STATES, n_columns))
     integrate_batch(
         np.array(np.broadcast_to(starts, (size, N_STATES)), order="C"),

@@ -20,10 +20,10 @@ Design
   estimated per trial from the residual of a Savitzky-Golay smoothing fit
   (:func:`estimate_noise`).
 * **Optimiser.** :func:`scipy.optimize.least_squares`, trust region reflective, ``x_scale`` the
-  coefficient magnitudes and the channel noise levels.  The Jacobian is by central differences,
-  all perturbations in one batched :func:`shipid.simulate.simulate` call: two coefficient
-  sets per free parameter over every segment, and 12 state perturbations (each segment's
-  state only moves its own segment, so one perturbation of a channel serves all segments).
+  coefficient magnitudes and the channel noise levels.  The Jacobian is exact: the forward
+  sensitivities of every segment to the coefficients and its initial state, integrated with
+  the state in one compiled pass (:func:`shipid.simulate.simulate_sensitivities`); each
+  segment's state only moves its own segment and its continuity defect.
 * **Ties.** With a structured parameter vector (``basis``, from
   :meth:`~shipid.identification.remedies.Structured.basis`) the fit moves only the free
   coefficients and keeps every tie, so refining a structured estimate does not undo it.
@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -53,7 +54,7 @@ from shipid.identification.results import IdentifiedCoefficients
 from shipid.identification.rudder import reconstruct_rudder
 from shipid.manoeuvres import RudderSequence
 from shipid.ship import Ship
-from shipid.simulate import initial_state, simulate
+from shipid.simulate import initial_state, simulate, simulate_sensitivities
 from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
 
@@ -63,7 +64,6 @@ CHANNELS: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r")
 _STATE_OF_CHANNEL = (3, 4, 5, 0, 1, 2)  # index in [du, v, r, x, y, psi, delta] of each channel
 _N_FREE_STATES = len(CHANNELS)
 _COEFFICIENT_FLOOR = 1e-6  # smallest x_scale of a coefficient (nondimensional)
-_STEP = 1e-5  # central-difference step, in units of x_scale
 _NOISE_WINDOW, _NOISE_ORDER = 11, 3  # Savitzky-Golay fit used by estimate_noise
 
 
@@ -299,27 +299,55 @@ class OutputErrorProblem:
             ``x, y, psi, u, v, r``; samples past a segment's end are undefined.
         """
         k = len(coefficient_sets)
-        delta0 = np.array([s.delta0 for s in self.segments])
-        initial = np.concatenate(
-            [state_sets, np.broadcast_to(delta0[None, :, None], (k, self.n_segments, 1))], axis=2
-        ).reshape(-1, _N_FREE_STATES + 1)
+        trials = self._run(
+            simulate,
+            np.repeat(coefficient_sets, self.n_segments, axis=0),
+            state_sets.reshape(k * self.n_segments, _N_FREE_STATES),
+            k,
+        )
+        assert isinstance(trials, list)
+        return self._channels(trials).reshape(k, self.n_segments, self.n_samples, _N_FREE_STATES)
+
+    def sensitivities(
+        self, coefficients: NDArray[np.float64], states: NDArray[np.float64], initial_only: bool
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Simulated channels (n_segments, n_samples, 6) of one (coefficients (40,), states
+        (n_segments, 6)) pair and their exact derivatives (n_segments, n_samples, 6, P) with
+        respect to the 40 coefficients (omitted if ``initial_only``) and the segment's own
+        initial state ``[du, v, r, x, y, psi]`` (:func:`shipid.simulate.simulate_sensitivities`).
+        """
+        trials, sens = self._run(
+            partial(simulate_sensitivities, initial_only=initial_only),
+            coefficients[None],
+            states,
+            1,
+        )
+        n_columns = sens.shape[3] - 1  # the actuator angle's initial state is not an unknown
+        return self._channels(trials), sens[:, :, list(_STATE_OF_CHANNEL), :n_columns]
+
+    def _run(
+        self, simulator: Callable[..., Any], coefficients: NDArray, states: NDArray, k: int
+    ) -> Any:
+        """``simulator`` over every segment of k (coefficients, states) pairs (stacked)."""
+        delta0 = np.tile([s.delta0 for s in self.segments], k)[:, None]
         try:
-            trials = simulate(
+            return simulator(
                 self.ship,
                 [s.rudder for s in self.segments] * k,
-                coefficients=np.repeat(coefficient_sets, self.n_segments, axis=0),
-                initial=initial,
+                coefficients=coefficients,
+                initial=np.concatenate([states, delta0], axis=1),
                 duration=(self.n_samples - 0.5) / self.rate,
                 rate=self.rate,
             )
         except InputError as error:
             raise _Diverged(str(error)) from None
-        assert isinstance(trials, list)
+
+    def _channels(self, trials: list[Trial]) -> NDArray[np.float64]:
+        """``x, y, psi, u, v, r`` of segment trials, (n, n_samples, 6), checked for blow-up."""
         columns = [COLUMNS.index(c) for c in CHANNELS]
-        out = np.stack([t.data[:, columns] for t in trials]).reshape(
-            k, self.n_segments, self.n_samples, _N_FREE_STATES
-        )
-        _check_blow_up(out, self.ship.U0, [s.rudder.name for s in self.segments])
+        out = np.stack([t.data[:, columns] for t in trials])
+        names = [s.rudder.name for s in self.segments]
+        _check_blow_up(out.reshape(-1, self.n_segments, *out.shape[1:]), self.ship.U0, names)
         return out
 
     def residuals(self, simulated: NDArray[np.float64], states: NDArray[np.float64]) -> NDArray:
@@ -336,6 +364,33 @@ class OutputErrorProblem:
                 following = following + np.array([0, 0, 0, self.ship.U0, 0, 0])
                 parts.append((end - following) * self.continuity / sigma)
         return np.concatenate(parts)
+
+    def residual_jacobian(
+        self, sens: NDArray[np.float64], basis: NDArray[np.float64] | None
+    ) -> NDArray[np.float64]:
+        """d :meth:`residuals` / d ``[z, states]`` from :meth:`sensitivities` ``sens``, the
+        coefficients being ``basis @ z`` (no coefficient columns when ``basis`` is None)."""
+        n_coef = 0 if basis is None else basis.shape[1]
+        counts = [(s.stop - s.start + int(s.boundary)) * _N_FREE_STATES for s in self.segments]
+        jac = np.zeros((sum(counts), n_coef + self.n_segments * _N_FREE_STATES))
+        first = 0
+        for j, (seg, count) in enumerate(zip(self.segments, counts, strict=True)):
+            sigma = self.sigma[seg.trial]
+            weighted = sens[j, : count // _N_FREE_STATES] / sigma[None, :, None]
+            if seg.boundary:
+                weighted[-1] *= self.continuity
+            weighted = weighted.reshape(count, -1)
+            rows = slice(first, first + count)
+            if basis is not None:
+                jac[rows, :n_coef] = weighted[:, : basis.shape[0]] @ basis
+            own = n_coef + j * _N_FREE_STATES
+            jac[rows, own : own + _N_FREE_STATES] = weighted[:, -_N_FREE_STATES:]
+            if seg.boundary:  # the defect's term in the next segment's initial state
+                defect = first + count - _N_FREE_STATES + np.arange(_N_FREE_STATES)
+                column = own + _N_FREE_STATES + np.array(_STATE_OF_CHANNEL)
+                jac[defect, column] = -self.continuity / sigma
+            first += count
+        return jac
 
 
 def _positive(value: float, what: str) -> float:
@@ -398,69 +453,11 @@ class _Objective:
         simulated = self.problem.simulate_sets(coefficients[None], states[None])
         return self.problem.residuals(simulated[0], states)
 
-    def jacobian(self, theta: NDArray[np.float64], scale: NDArray[np.float64]) -> NDArray:
-        """Central differences; every perturbed simulation in one batch."""
+    def jacobian(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Exact (the discrete model's forward sensitivities), every segment in one pass."""
         coefficients, states = self.split(theta)
-        step = _STEP * scale
-        state_step = step[self.n_coef :].reshape(states.shape)
-        coef_sets = [coefficients] * (2 * _N_FREE_STATES)
-        state_sets = []
-        for i in range(_N_FREE_STATES):
-            for sign in (1.0, -1.0):
-                moved = states.copy()
-                moved[:, i] += sign * state_step[:, i]
-                state_sets.append(moved)
-        for i in range(self.n_coef):
-            assert self.basis is not None
-            for sign in (1.0, -1.0):
-                coef_sets.append(coefficients + sign * step[i] * self.basis[:, i])
-                state_sets.append(states)
-        simulated = self.problem.simulate_sets(np.array(coef_sets), np.array(state_sets))
-        return self._assemble(simulated, states, step, state_step)
-
-    def _assemble(
-        self,
-        simulated: NDArray[np.float64],
-        states: NDArray[np.float64],
-        step: NDArray[np.float64],
-        state_step: NDArray[np.float64],
-    ) -> NDArray[np.float64]:
-        """Difference quotients.  A state's own term in the preceding continuity defect is
-        exact (``-continuity / sigma``), so every residual is taken against the unperturbed
-        states and that term is set directly."""
-        n_seg = self.problem.n_segments
-        plus_minus = [self.problem.residuals(sim, states) for sim in simulated]
-        jac = np.zeros((len(plus_minus[0]), self.n_coef + n_seg * _N_FREE_STATES))
-        offset = 2 * _N_FREE_STATES
-        for i in range(self.n_coef):
-            jac[:, i] = (plus_minus[offset + 2 * i] - plus_minus[offset + 2 * i + 1]) / (
-                2 * step[i]
-            )
-        rows = self._segment_rows()
-        for i in range(_N_FREE_STATES):
-            change = plus_minus[2 * i] - plus_minus[2 * i + 1]
-            for j in range(n_seg):
-                column = self.n_coef + j * _N_FREE_STATES + i
-                own = rows[j]
-                jac[own, column] = change[own] / (2 * state_step[j, i])
-                if j > 0 and self.problem.segments[j - 1].boundary:
-                    defect = rows[j - 1].stop - _N_FREE_STATES + _STATE_OF_CHANNEL.index(i)
-                    jac[defect, column] = (
-                        -self.problem.continuity
-                        / self.problem.sigma[
-                            self.problem.segments[j].trial, _STATE_OF_CHANNEL.index(i)
-                        ]
-                    )
-        return jac
-
-    def _segment_rows(self) -> list[slice]:
-        """Residual rows of each segment (its samples and its continuity defect)."""
-        rows, first = [], 0
-        for seg in self.problem.segments:
-            count = (seg.stop - seg.start + int(seg.boundary)) * _N_FREE_STATES
-            rows.append(slice(first, first + count))
-            first += count
-        return rows
+        _, sens = self.problem.sensitivities(coefficients, states, self.basis is None)
+        return self.problem.residual_jacobian(sens, self.basis)
 
 
 def fit_output_error(
@@ -547,7 +544,7 @@ def _solve(
     return least_squares(
         residuals,
         theta0,
-        jac=lambda theta: objective.jacobian(theta, scale),
+        jac=objective.jacobian,
         method="trf",
         x_scale=scale,
         ftol=1e-12,
