@@ -1,10 +1,13 @@
-"""Benchmark: the table-driven kernel against the generated-polynomial kernel it replaced.
+"""Benchmark: the table-driven kernel against the generated-polynomial kernel it replaced,
+and one trial with and without the parallel batch loop.
 
 Run on demand:  PYTHONPATH=src .venv/bin/python benchmarks/bench_kernel.py
 
 Both kernels integrate the same manoeuvres (Mariner, 300 s at 2 Hz, step 0.05 s) from the same
 encoded inputs, interleaved in one process so that machine load affects both alike; times are
-medians.  ``_kernel_before.py`` is the old kernel kept verbatim for this comparison.
+medians.  ``_kernel_before.py`` is the old kernel kept verbatim for this comparison.  The last
+row times one zig-zag through ``integrate_batch`` (prange over a batch of one) against
+``integrate_one`` called directly, as :func:`shipid.simulate.simulate` now does.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from shipid import Turning, ZigZag, load_ship
-from shipid.dynamics import integrate_batch, ship_parameters
+from shipid.dynamics import integrate_batch, integrate_one, ship_parameters
 from shipid.simulate import _encode
 from shipid.terms import COEFFICIENT_NAMES, TERMS, kernel_tables
 
@@ -60,7 +63,13 @@ def runners(ship, manoeuvres, sets):
     def new():
         integrate_batch(initial, sets, *tables, params, *args, new_out, no_sens)
 
-    return old, new, old_out, new_out
+    def direct():
+        one = [a[0] for a in args[:10]]
+        integrate_one(
+            initial[0], sets[0], *tables, params, *one, *args[10:], new_out[0], no_sens[0]
+        )
+
+    return old, new, direct, old_out, new_out
 
 
 def median_times(functions, repeat):
@@ -87,7 +96,7 @@ def main() -> None:
     print("|---|---|---|---|---|")
     for name, manoeuvres in cases.items():
         sets = np.array(np.broadcast_to(coef, (len(manoeuvres), len(coef))))
-        old, new, old_out, new_out = runners(ship, manoeuvres, sets)
+        old, new, direct, old_out, new_out = runners(ship, manoeuvres, sets)
         old(), new()  # compile
         t_old, t_new = median_times([old, new], 30 if len(manoeuvres) == 1 else 5)
         gap = np.max(np.abs(old_out - new_out))
@@ -96,6 +105,13 @@ def main() -> None:
             f"| {name}{per} | {t_old * 1e3:.2f} ms | {t_new * 1e3:.2f} ms | "
             f"{t_new / t_old:.2f} | {gap:.1e} |"
         )
+        if len(manoeuvres) == 1 and isinstance(manoeuvres[0], ZigZag):
+            direct()
+            t_batch, t_direct = median_times([new, direct], 30)
+    print(
+        f"\none 20/20 zig-zag, table kernel: batch loop of one {t_batch * 1e3:.2f} ms, "
+        f"direct {t_direct * 1e3:.2f} ms (ratio {t_direct / t_batch:.2f})"
+    )
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from shipid.dynamics import (
     SCHEDULE,
     ZIGZAG,
     integrate_batch,
+    integrate_one,
     ship_parameters,
 )
 from shipid.errors import InputError
@@ -280,26 +281,29 @@ def _simulate_batch(
     enc = _encode(manoeuvres, starboard)
     out = np.empty((size, n_samples, _N_OUTPUT))
     sens = np.empty((size, n_samples, N_STATES, n_columns))
-    integrate_batch(
-        np.array(np.broadcast_to(starts, (size, N_STATES)), order="C"),
-        sets,
+    initial = np.array(np.broadcast_to(starts, (size, N_STATES)), order="C")
+    # one trial skips the parallel loop, whose idle worker only costs time
+    kernel, pick = (integrate_one, 0) if size == 1 else (integrate_batch, slice(None))
+    kernel(
+        initial[pick],
+        sets[pick],
         _POWERS,
         _EQUATION,
         ship_parameters(ship),
-        enc.kind,
-        enc.execute_time,
-        enc.zigzag_rudder,
-        enc.zigzag_direction,
-        enc.zigzag_heading,
-        enc.zigzag_reference,
-        enc.knot_time,
-        enc.knot_value,
-        enc.n_knots,
-        enc.interpolation,
+        enc.kind[pick],
+        enc.execute_time[pick],
+        enc.zigzag_rudder[pick],
+        enc.zigzag_direction[pick],
+        enc.zigzag_heading[pick],
+        enc.zigzag_reference[pick],
+        enc.knot_time[pick],
+        enc.knot_value[pick],
+        enc.n_knots[pick],
+        enc.interpolation[pick],
         interval / stride,
         stride,
-        out,
-        sens,
+        out[pick],
+        sens[pick],
     )
     time = np.linspace(0.0, (n_samples - 1) * interval, n_samples)
     return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)], sens
