@@ -14,11 +14,10 @@ column, ``max |J_sens - J_cd| / max |J_cd|`` per column.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
 
+from bench_simulate import median_time  # this folder is on the path of a script run
 from shipid.identification.refine import (
     _N_FREE_STATES,
     _STATE_OF_CHANNEL,
@@ -70,15 +69,6 @@ def central_differences(objective: _Objective, theta: np.ndarray, scale: np.ndar
                     -problem.continuity / problem.sigma[seg.trial, c]
                 )
     return jac
-
-
-def median_time(function, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

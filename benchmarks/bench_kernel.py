@@ -14,19 +14,15 @@ from __future__ import annotations
 
 import math
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
+import _kernel_before as before  # this folder is on the path of a script run
 from shipid import Turning, ZigZag, load_ship
 from shipid.dynamics import integrate_batch, integrate_one, ship_parameters
 from shipid.simulate import _encode
 from shipid.terms import COEFFICIENT_NAMES, TERMS, kernel_tables
-
-sys.path.insert(0, str(Path(__file__).parent))
-import _kernel_before as before
 
 DURATION, RATE, STEP = 300.0, 2.0, 0.05
 
