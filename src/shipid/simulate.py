@@ -24,6 +24,7 @@ from shipid.dynamics import (
     SCHEDULE,
     ZIGZAG,
     integrate_batch,
+    integrate_one,
     ship_parameters,
 )
 from shipid.errors import InputError
@@ -211,19 +212,22 @@ def simulate_sensitivities(
     duration: float = 300.0,
     rate: float = 2.0,
     max_step: float = 0.05,
+    initial_only: bool = False,
 ) -> tuple[list[Trial], NDArray[np.float64]]:
     """Simulate a batch like :func:`simulate`, with the exact derivatives of every sample.
 
     Returns the trials and ``sensitivity``, shape (B, n_samples, 7, n_terms + 7):
     ``sensitivity[b, k, i, j]`` is d state_i / d theta_j at sample k of trial b, the state
     ``[du, v, r, x, y, psi, delta]`` (:data:`shipid.dynamics.STATE_NAMES`, SI units) and
-    ``theta`` the n_terms coefficients followed by the 7 initial states.  They are the exact
-    derivatives of the discrete RK4 solution, zig-zag reversal times included.
+    ``theta`` the n_terms coefficients followed by the 7 initial states (``initial_only``:
+    the 7 initial states alone, shape (B, n_samples, 7, 7)).  They are the exact derivatives
+    of the discrete RK4 solution, zig-zag reversal times included.
     """
     sets = _coefficient_sets(ship, coefficients)
     starts = _initial_states(initial)
+    n_columns = N_STATES + (0 if initial_only else sets.shape[1])
     return _simulate_batch(
-        ship, list(manoeuvres), sets, starts, duration, rate, max_step, sensitivities=True
+        ship, list(manoeuvres), sets, starts, duration, rate, max_step, n_columns
     )
 
 
@@ -266,10 +270,10 @@ def _simulate_batch(
     duration: float,
     rate: float,
     max_step: float,
-    sensitivities: bool = False,
+    n_columns: int = 0,
 ) -> tuple[list[Trial], NDArray[np.float64]]:
-    """The trials and, if asked, their sensitivities (B, n_samples, 7, n_terms + 7), else an
-    empty (B, n_samples, 7, 0) array; see :func:`simulate_sensitivities`."""
+    """The trials and their sensitivities (B, n_samples, 7, n_columns): n_columns is 0 (none),
+    7 (initial states) or n_terms + 7; see :func:`simulate_sensitivities`."""
     duration = _positive(duration, "duration")
     rate = _positive(rate, "rate")
     max_step = _positive(max_step, "max_step")
@@ -290,27 +294,29 @@ def _simulate_batch(
     stride = max(1, math.ceil(interval / max_step - 1e-9))
     enc = _encode(manoeuvres, _starboard_signs(ship, sets))
     out = np.empty((size, n_samples, _N_OUTPUT))
-    n_columns = sets.shape[1] + N_STATES if sensitivities else 0
     sens = np.empty((size, n_samples, N_STATES, n_columns))
-    integrate_batch(
-        np.array(np.broadcast_to(starts, (size, N_STATES)), order="C"),
-        sets,
+    initial = np.array(np.broadcast_to(starts, (size, N_STATES)), order="C")
+    # one trial skips the parallel loop, whose idle worker only costs time
+    kernel, pick = (integrate_one, 0) if size == 1 else (integrate_batch, slice(None))
+    kernel(
+        initial[pick],
+        sets[pick],
         *ship.model.kernel_tables(),
         ship_parameters(ship),
-        enc.kind,
-        enc.execute_time,
-        enc.zigzag_rudder,
-        enc.zigzag_direction,
-        enc.zigzag_heading,
-        enc.zigzag_reference,
-        enc.knot_time,
-        enc.knot_value,
-        enc.n_knots,
-        enc.interpolation,
+        enc.kind[pick],
+        enc.execute_time[pick],
+        enc.zigzag_rudder[pick],
+        enc.zigzag_direction[pick],
+        enc.zigzag_heading[pick],
+        enc.zigzag_reference[pick],
+        enc.knot_time[pick],
+        enc.knot_value[pick],
+        enc.n_knots[pick],
+        enc.interpolation[pick],
         interval / stride,
         stride,
-        out,
-        sens,
+        out[pick],
+        sens[pick],
     )
     time = np.linspace(0.0, (n_samples - 1) * interval, n_samples)
     return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)], sens
