@@ -124,8 +124,13 @@ def test_cli_happy_path_and_bad_input(tmp_path):
     args += ["--n-jobs", "1"]
     result = runner.invoke(app, [*args, "--out", str(out)])
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in out.iterdir()) == ["noise_study.png", "runs.csv", "summary.csv"]
-    assert runner.invoke(app, [*args, "--out", str(out)]).exit_code == 2  # exists, no --force
+    names = ["cells", "noise_study.png", "runs.csv", "summary.csv"]
+    assert sorted(p.name for p in out.iterdir()) == names
+    assert len(list((out / "cells").iterdir())) == 1  # one cell: 1 level, 1 seed, 1 method
+    again = runner.invoke(app, [*args, "--out", str(out)])
+    assert again.exit_code == 2 and "--resume" in again.output  # exists: --resume or --force
+    resumed = runner.invoke(app, [*args, "--out", str(out), "--resume"])
+    assert resumed.exit_code == 0 and "0 of 1 cells computed now" in resumed.output
     for bad in (
         ["--levels", "-0.01"],
         ["--levels", "a,b"],

@@ -18,28 +18,34 @@ keeps the ties of a ``structured`` remedy.
 
 Seeds: trial ``i`` of seed ``s`` is perturbed with the seed drawn from
 ``numpy.random.SeedSequence([s, i])``, the same at every level (common random numbers: the
-levels differ only in scale), and noise injection uses ``s``.  The work is split by (level,
-seed) over joblib workers and collected in order, so the same arguments give the same tables,
-bit for bit.
+levels differ only in scale), and noise injection uses ``s``.
+
+Execution: every (level, seed, method) is a *cell*, run through a
+:class:`~shipid.executor.Executor` (serial, local processes or Dask) and collected in grid
+order, so the same arguments give the same tables, bit for bit, on every backend.  A cell is
+named by :func:`cell_key`, a hash of its inputs (method, level, seed, durations and rate, the
+ship, the package version); given a cell folder, :func:`run_noise_study` writes each cell there
+as it finishes (``<key>.json``: the result's coefficient document plus the cell's inputs and
+score row) and takes the cells already there instead of recomputing them, so an interrupted
+study resumes where it stopped (:func:`run_study_folder`).
 """
 
 from __future__ import annotations
 
+import json
 import math
+import shutil
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
-from joblib import Parallel, delayed
-from matplotlib import colormaps
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter
 
 from shipid.errors import InputError
+from shipid.executor import Executor, task_key
 from shipid.files import atomic_output, staged_directory
 from shipid.identification import (
     DERIVATIVES,
@@ -56,12 +62,15 @@ from shipid.identification.refine import refine
 from shipid.identification.uncertainty import attach, gauss_newton
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.noise import NoiseModel
-from shipid.plotting import save_figure
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.terms import EQUATIONS
 from shipid.trial import Trial
 from shipid.validation import Validation, validate
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 Regression = Callable[[list[Trial]], IdentifiedCoefficients]
 """A method's own regression, rerun on a subset of the trials."""
@@ -156,7 +165,8 @@ def parse_method(spec: str) -> MethodSpec:
 
 @dataclass(frozen=True)
 class StudySettings:
-    """Durations and sampling of the study's simulations (s, Hz) and its parallelism."""
+    """Durations and sampling of the study's simulations (s, Hz) and its parallelism
+    (``n_jobs``: local processes of the default :class:`~shipid.executor.Executor`)."""
 
     training_duration: float = 300.0
     rate: float = 2.0
@@ -165,8 +175,11 @@ class StudySettings:
     n_jobs: int = 2
 
     def __post_init__(self) -> None:
-        if isinstance(self.n_jobs, bool) or not isinstance(self.n_jobs, int) or self.n_jobs == 0:
-            raise InputError(f"n_jobs must be a non-zero integer (joblib), got {self.n_jobs!r}")
+        Executor(n_jobs=self.n_jobs)  # validates n_jobs
+
+    def simulation(self) -> dict[str, float]:
+        """The settings that change a cell's result (all but ``n_jobs``)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "n_jobs"}
 
 
 @dataclass(frozen=True)
@@ -181,6 +194,8 @@ class StudyResult:
         One row per (level, method): medians over seeds (see :func:`summarise`).
     results : dict
         The identified coefficients of every run, keyed ``(level, seed, method label)``.
+    computed : int
+        The cells computed by this run (the others were read from the cell folder).
     """
 
     runs: pd.DataFrame
@@ -188,6 +203,7 @@ class StudyResult:
     results: dict[tuple[float, int, str], IdentifiedCoefficients] = field(
         default_factory=dict, repr=False
     )
+    computed: int = 0
 
 
 def check_levels(levels: Iterable[float]) -> tuple[float, ...]:
@@ -247,6 +263,9 @@ def run_noise_study(
     methods: Sequence[str],
     ship: Ship | None = None,
     settings: StudySettings = StudySettings(),
+    executor: Executor | None = None,
+    cells: str | Path | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> StudyResult:
     """Identify with every method at every noise level and seed, and score the results.
 
@@ -261,32 +280,175 @@ def run_noise_study(
     ship : Ship, optional
         The true ship (default the Mariner).
     settings : StudySettings
+    executor : Executor, optional
+        Where the cells run (default: ``settings.n_jobs`` local processes).
+    cells : path, optional
+        An existing folder: each cell is written there as it finishes, and cells already
+        there (same key) are read instead of computed; the tables are assembled from it.
+    progress : callable, optional
+        Called as ``progress(done, total)`` (cells) at the start and after each cell.
 
     Raises
     ------
     InputError
         On a bad level, seed or method, before any work is done.
     """
-    grid = [(level, seed) for level in check_levels(levels) for seed in check_seeds(seeds)]
+    grid = _cell_grid(levels, seeds, methods)
+    ship = ship or load_ship("mariner")
+    keys = [cell_key(ship, level, seed, spec, settings) for level, seed, spec in grid]
+    folder = None if cells is None else Path(cells)
+    done: dict[int, tuple[dict[str, Any], IdentifiedCoefficients]] = {}
+    if folder is not None:
+        done = {i: cell for i, key in enumerate(keys) if (cell := _read_cell(folder, key))}
+    todo = [i for i in range(len(grid)) if i not in done]
+    if progress is not None:
+        progress(len(done), len(grid))
+    if todo:
+        shared = _shared_inputs(ship, grid, settings)
+        tasks = [grid[i] for i in todo]
+        for n, (j, cell) in enumerate(
+            (executor or Executor(settings.n_jobs)).run(_run_cell, tasks, shared)
+        ):
+            index = todo[j]
+            if folder is not None:
+                _write_cell(folder, keys[index], cell_inputs(ship, *grid[index], settings), *cell)
+            done[index] = cell
+            if progress is not None:
+                progress(len(grid) - len(todo) + n + 1, len(grid))
+    if folder is not None:  # the same tables whether cells were computed now or before
+        done = {i: _read_cell(folder, key) for i, key in enumerate(keys)}  # type: ignore[misc]
+    parts = [done[i] for i in range(len(grid))]
+    runs = pd.DataFrame([row for row, _ in parts])
+    results = {(row["level"], row["seed"], row["method"]): result for row, result in parts}
+    return StudyResult(runs, summarise(runs), results, computed=len(todo))
+
+
+def _cell_grid(
+    levels: Iterable[float], seeds: int | Sequence[int], methods: Sequence[str]
+) -> list[tuple[float, int, MethodSpec]]:
+    """Every (level, seed, method) of the study, checked, in table order."""
     specs = [parse_method(spec) for spec in methods]
     if not specs:
         raise InputError("no methods given")
-    ship = ship or load_ship("mariner")
+    return [
+        (level, seed, spec)
+        for level in check_levels(levels)
+        for seed in check_seeds(seeds)
+        for spec in specs
+    ]
+
+
+def _shared_inputs(
+    ship: Ship, grid: Sequence[tuple[float, int, MethodSpec]], settings: StudySettings
+) -> tuple[Any, ...]:
+    """The arguments every cell shares: ship, clean training trials, major coefficients,
+    settings and the post-steps (resolved here so that workers need no registry)."""
     clean = simulate(
         ship, paper_training_set(), duration=settings.training_duration, rate=settings.rate
     )
     assert isinstance(clean, list)
-    steps = {name: POST_STEPS[name] for spec in specs for name in spec.steps}
-    major = major_coefficients(ship, clean)
-    parts = Parallel(n_jobs=settings.n_jobs)(
-        delayed(_run_cell)(ship, clean, level, seed, specs, steps, major, settings)
-        for level, seed in grid
-    )
-    runs = pd.DataFrame([row for part in parts for row, _ in part])
-    results = {
-        (row["level"], row["seed"], row["method"]): result for part in parts for row, result in part
+    steps = {name: POST_STEPS[name] for _, _, spec in grid for name in spec.steps}
+    return ship, clean, major_coefficients(ship, clean), settings, steps
+
+
+def cell_inputs(
+    ship: Ship, level: float, seed: int, spec: MethodSpec, settings: StudySettings
+) -> dict[str, Any]:
+    """Everything a cell's result depends on, as plain JSON types."""
+    return {
+        "method": spec.label,
+        "level": level,
+        "seed": seed,
+        "settings": settings.simulation(),
+        "ship": _ship_document(ship),
+        "version": _version(),
     }
-    return StudyResult(runs=runs, summary=summarise(runs), results=results)
+
+
+def cell_key(ship: Ship, level: float, seed: int, spec: MethodSpec, settings: StudySettings) -> str:
+    """The cell's name: :func:`~shipid.executor.task_key` of :func:`cell_inputs`."""
+    return task_key(cell_inputs(ship, level, seed, spec, settings))
+
+
+def _ship_document(ship: Ship) -> dict[str, Any]:
+    """The ship's fields as plain JSON types (mappings and the rudder limits as dicts)."""
+    document: dict[str, Any] = {}
+    for item in fields(ship):
+        value = getattr(ship, item.name)
+        if isinstance(value, Mapping):
+            value = dict(value)
+        elif hasattr(value, "__dataclass_fields__"):
+            value = {f.name: getattr(value, f.name) for f in fields(value)}
+        document[item.name] = value
+    return document
+
+
+def _version() -> str:
+    try:
+        return metadata.version("shipid")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def _write_cell(
+    folder: Path,
+    key: str,
+    inputs: Mapping[str, Any],
+    row: Mapping[str, Any],
+    result: IdentifiedCoefficients,
+) -> None:
+    """``folder/<key>.json``: the result's coefficient document (:meth:`IdentifiedCoefficients
+    .to_json`) with a member ``cell`` holding the inputs and the score row."""
+    document = {**json.loads(result.to_json()), "cell": {"inputs": inputs, "row": row}}
+    with atomic_output(folder / f"{key}.json") as tmp:
+        Path(tmp).write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
+
+
+def _read_cell(folder: Path, key: str) -> tuple[dict[str, Any], IdentifiedCoefficients] | None:
+    """The (score row, result) stored under ``key``, or None if there is none."""
+    path = folder / f"{key}.json"
+    if not path.is_file():
+        return None
+    row = json.loads(path.read_text(encoding="utf-8"))["cell"]["row"]
+    return row, IdentifiedCoefficients.read_json(path)
+
+
+def run_study_folder(
+    out: str | Path,
+    levels: Iterable[float],
+    seeds: int | Sequence[int],
+    methods: Sequence[str],
+    ship: Ship | None = None,
+    settings: StudySettings = StudySettings(),
+    executor: Executor | None = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> StudyResult:
+    """:func:`run_noise_study` with its cells in ``out/cells``, then ``runs.csv``,
+    ``summary.csv`` and ``noise_study.png`` written into ``out``.
+
+    An existing ``out`` is continued with ``resume`` (its finished cells are kept) or started
+    again with ``force`` (its cells are dropped); otherwise it is an :class:`InputError`, as is
+    bad input, both before anything is written.
+    """
+    _cell_grid(levels, seeds, methods)
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output folder {str(out)!r} is a file, not a folder")
+    if out.exists() and not (resume or force):
+        raise InputError(
+            f"output folder {str(out)!r} exists; use --resume to continue it "
+            "or --force to start again"
+        )
+    if force and not resume and (out / "cells").exists():
+        shutil.rmtree(out / "cells")
+    (out / "cells").mkdir(parents=True, exist_ok=True)
+    result = run_noise_study(
+        levels, seeds, methods, ship, settings, executor, out / "cells", progress
+    )
+    write_study_files(result, out, out / "noise_study.png")
+    return result
 
 
 def run_method(
@@ -325,27 +487,19 @@ def run_method(
 def _run_cell(
     ship: Ship,
     clean: Sequence[Trial],
-    level: float,
-    seed: int,
-    specs: Sequence[MethodSpec],
-    steps: Mapping[str, PostStep],
     major: Sequence[str],
     settings: StudySettings,
-) -> list[tuple[dict[str, Any], IdentifiedCoefficients]]:
-    """All methods on one noisy copy of the training set: (score row, result) per method
-    (``steps``: the specs' post-steps, resolved in the parent process so that workers need
-    no registry)."""
+    steps: Mapping[str, PostStep],
+    level: float,
+    seed: int,
+    spec: MethodSpec,
+) -> tuple[dict[str, Any], IdentifiedCoefficients]:
+    """One method on one noisy copy of the training set: its score row and its result."""
     noise = NoiseModel(relative=level)
     noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
-    problems: dict[str, RegressionProblem] = {}
-    rows = []
-    for spec in specs:
-        if spec.derivative not in problems:
-            problems[spec.derivative] = build_problem(noisy, ship, spec.derivative)
-        result = run_method(spec, noisy, ship, seed, problems[spec.derivative], steps)
-        row = {"level": level, "seed": seed, "method": spec.label}
-        rows.append(({**row, **_score(ship, result, major, settings)}, result))
-    return rows
+    result = run_method(spec, noisy, ship, seed, steps=steps)
+    row = {"level": level, "seed": seed, "method": spec.label}
+    return {**row, **_score(ship, result, major, settings)}, result
 
 
 def _score(
@@ -470,6 +624,8 @@ def _largest(runs: pd.DataFrame, prefix: str) -> pd.Series:
 def study_figure(summary: pd.DataFrame) -> Figure:
     """One panel per :data:`SUMMARY_COLUMNS` figure: a line per method against noise level (%),
     or a bar per method when the study has one level."""
+    from matplotlib.figure import Figure
+
     figure = Figure(figsize=(17, 8.5), layout="constrained")
     axes = figure.subplots(2, 3).ravel()
     levels = summary["level"].unique()
@@ -492,6 +648,8 @@ _MARKERS = "osD^v<>ph*"
 
 def _style(index: int) -> dict[str, Any]:
     """A colour and marker per method that stay distinct for up to 20 methods."""
+    from matplotlib import colormaps
+
     return {"color": colormaps["tab20"](index % 20), "marker": _MARKERS[index % len(_MARKERS)]}
 
 
@@ -505,6 +663,8 @@ def _line_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
 def _bar_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
     """Bars on a log axis from a decade below the smallest value, each labelled with its value
     (on a log axis a bar's length alone does not read as a number)."""
+    from matplotlib.ticker import NullFormatter
+
     values = summary[column].to_numpy(dtype=float)
     positions = np.arange(len(summary))
     bars = ax.barh(positions, values, color=[_style(i)["color"] for i in positions.tolist()])
@@ -532,6 +692,8 @@ def write_study(result: StudyResult, out: str | Path, force: bool = False) -> Pa
 def write_study_files(result: StudyResult, tables: Path, figure: Path) -> None:
     """``runs.csv`` and ``summary.csv`` into the existing folder ``tables``; the figure (PNG)
     to the path ``figure``."""
+    from shipid.plotting import save_figure
+
     for name, frame in (("runs", result.runs), ("summary", result.summary)):
         with atomic_output(tables / f"{name}.csv") as tmp:
             frame.to_csv(tmp, index=False, float_format="%.17g")

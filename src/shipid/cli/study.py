@@ -9,7 +9,6 @@ import typer
 
 from shipid.cli._app import app, console, reports_input_errors
 from shipid.errors import InputError
-from shipid.study import StudySettings, run_noise_study, write_study
 
 study_app = typer.Typer(help="Studies over many simulated trials.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
@@ -46,20 +45,45 @@ def noise_command(
         str,
         typer.Option(help="Method specs ESTIMATOR:DERIVATIVE[+REMEDY][+refine], comma-separated."),
     ] = DEFAULT_METHODS,
-    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("noise_study"),
-    force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
-    n_jobs: Annotated[int, typer.Option(help="Parallel workers (joblib).")] = 2,
+    out: Annotated[
+        Path, typer.Option(help="Output folder (finished cells are kept in its cells/).")
+    ] = Path("noise_study"),
+    force: Annotated[
+        bool, typer.Option(help="Start an existing output folder again (drops its cells).")
+    ] = False,
+    resume: Annotated[
+        bool, typer.Option(help="Continue an existing output folder: compute missing cells only.")
+    ] = False,
+    n_jobs: Annotated[
+        int, typer.Option(help="Local worker processes (1: serial), or --scheduler local's.")
+    ] = 2,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            help="Run on Dask: 'local' (a LocalCluster of --n-jobs workers) "
+            "or a scheduler address such as tcp://host:8786."
+        ),
+    ] = None,
 ) -> None:
-    """Identify over noise levels and seeds; write runs.csv, summary.csv and noise_study.png."""
-    if out.exists() and not force:
-        raise InputError(f"output folder {str(out)!r} exists; use --force to overwrite it")
-    with console.status("running the noise study"):
-        result = run_noise_study(
-            _levels(levels),
-            seeds,
-            _split(methods, "--methods"),
-            settings=StudySettings(n_jobs=n_jobs),
-        )
-    folder = write_study(result, out, force=force)
+    """Identify over noise levels and seeds; write runs.csv, summary.csv and noise_study.png.
+
+    Progress (cells done, total, time left) goes to stderr."""
+    from shipid.executor import Executor, ProgressLine
+    from shipid.study import StudySettings, run_study_folder
+
+    result = run_study_folder(
+        out,
+        _levels(levels),
+        seeds,
+        _split(methods, "--methods"),
+        settings=StudySettings(n_jobs=n_jobs),
+        executor=Executor(n_jobs=n_jobs, scheduler=scheduler),
+        resume=resume,
+        force=force,
+        progress=ProgressLine("noise study"),
+    )
     console.print(result.summary.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
-    console.print(f"wrote {folder}/runs.csv, summary.csv and noise_study.png")
+    console.print(
+        f"wrote {out}/runs.csv, summary.csv and noise_study.png "
+        f"({result.computed} of {len(result.runs)} cells computed now)"
+    )
