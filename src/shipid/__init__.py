@@ -7,16 +7,37 @@
 (600, 0.5)
 >>> round(shipid.zigzag_metrics(trial).first_overshoot_deg, 1)
 7.8
+
+The names below are imported on first use (:mod:`shipid._lazy`), so that ``import shipid``
+and the command line start quickly.
 """
 
-from shipid.errors import InputError
-from shipid.manoeuvres import RudderSequence, Turning, ZigZag, paper_training_set
-from shipid.metrics import criteria, trial_metrics, turning_metrics, zigzag_metrics
-from shipid.plotting import save_figure, trial_figure
-from shipid.ship import Ship, load_coefficients, load_ship
-from shipid.simulate import simulate
-from shipid.terms import COEFFICIENT_NAMES, TERMS
-from shipid.trial import COLUMNS, Trial
+from typing import TYPE_CHECKING
+
+from shipid._lazy import lazy_exports
+
+_EXPORTS = {
+    "shipid.errors": ("InputError",),
+    "shipid.manoeuvres": ("RudderSequence", "Turning", "ZigZag", "paper_training_set"),
+    "shipid.metrics": ("criteria", "trial_metrics", "turning_metrics", "zigzag_metrics"),
+    "shipid.plotting": ("save_figure", "trial_figure"),
+    "shipid.ship": ("Ship", "load_coefficients", "load_ship"),
+    "shipid.simulate": ("simulate",),
+    "shipid.terms": ("COEFFICIENT_NAMES", "TERMS"),
+    "shipid.trial": ("COLUMNS", "Trial"),
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:
+    from shipid.errors import InputError
+    from shipid.manoeuvres import RudderSequence, Turning, ZigZag, paper_training_set
+    from shipid.metrics import criteria, trial_metrics, turning_metrics, zigzag_metrics
+    from shipid.plotting import save_figure, trial_figure
+    from shipid.ship import Ship, load_coefficients, load_ship
+    from shipid.simulate import simulate
+    from shipid.terms import COEFFICIENT_NAMES, TERMS
+    from shipid.trial import COLUMNS, Trial
 
 __all__ = [
     "COEFFICIENT_NAMES",

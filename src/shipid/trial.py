@@ -22,13 +22,16 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.files import atomic_output
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c", "U")
 
@@ -88,6 +91,8 @@ class Trial:
 
     def to_dataframe(self) -> pd.DataFrame:
         """The trial as a DataFrame with columns :data:`COLUMNS`."""
+        import pandas as pd
+
         return pd.DataFrame(self.data, columns=list(COLUMNS))
 
     @classmethod
@@ -113,6 +118,8 @@ class Trial:
     def read_csv(cls, path: str | Path) -> Trial:
         """Read and validate a trial CSV file (see :meth:`from_columns` for the checks)."""
         path = Path(path)
+        import pandas as pd
+
         frame = _read_table(path, pd.read_csv)
         return cls.from_dataframe(frame, name=path.stem, source=str(path))
 
@@ -120,6 +127,8 @@ class Trial:
     def read_parquet(cls, path: str | Path) -> Trial:
         """Read and validate a trial Parquet file."""
         path = Path(path)
+        import pandas as pd
+
         frame = _read_table(path, pd.read_parquet)
         return cls.from_dataframe(frame, name=path.stem, source=str(path))
 

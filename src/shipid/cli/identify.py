@@ -4,32 +4,19 @@ from __future__ import annotations
 
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import Progress
-from rich.table import Table
 
 from shipid.cli._app import app, console, reports_input_errors
-from shipid.cli.refine import RefineOptions, refine_and_report
 from shipid.errors import InputError
-from shipid.identification import (
-    DERIVATIVES,
-    METHODS,
-    IdentifiedCoefficients,
-    build_problem,
-    derivative_estimator,
-    fit_problem,
-    parse_remedy,
-    refinement_basis,
-    search_hyperparameters,
-)
-from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
-from shipid.ship import load_ship
-from shipid.trial import Trial
+from shipid.identification.names import DERIVATIVE_NAMES, METHOD_NAMES
 
-Method = Enum("Method", {name: name for name in METHODS}, type=str)  # type: ignore[misc]
-Derivative = Enum("Derivative", {name: name for name in DERIVATIVES}, type=str)  # type: ignore[misc]
+if TYPE_CHECKING:
+    from shipid.identification.results import IdentifiedCoefficients
+
+Method = Enum("Method", {name: name for name in METHOD_NAMES}, type=str)  # type: ignore[misc]
+Derivative = Enum("Derivative", {name: name for name in DERIVATIVE_NAMES}, type=str)  # type: ignore[misc]
 DEFAULT_METHOD = Method("svr")
 DEFAULT_DERIVATIVE = Derivative("central4")
 
@@ -94,6 +81,19 @@ def identify_command(
     seed: Annotated[int, typer.Option(help="--refine: seed of the bootstrap resampling.")] = 0,
 ) -> None:
     """Identify the 40 Abkowitz coefficients from trials (SI units, radians)."""
+    from shipid.cli.refine import RefineOptions
+    from shipid.identification.derivatives import derivative_estimator
+    from shipid.identification.fit import (
+        SVR_METHODS,
+        check_settings,
+        fit_problem,
+        subset_regression,
+    )
+    from shipid.identification.regression import build_problem
+    from shipid.identification.remedies import parse_remedy, refinement_basis
+    from shipid.ship import load_ship
+    from shipid.trial import Trial
+
     method_name, derivative_name = method.value, derivative.value
     check_settings(method_name, C, epsilon)
     chosen_remedy = parse_remedy(remedy)
@@ -117,6 +117,10 @@ def identify_command(
             raise InputError(
                 "--search tunes C and epsilon: use it with --method svr or svr-sklearn"
             )
+        from rich.progress import Progress
+
+        from shipid.identification.search import search_hyperparameters
+
         with Progress(console=console, transient=True) as bar:
             task = bar.add_task("leave-one-manoeuvre-out search", total=None)
             found = search_hyperparameters(
@@ -136,6 +140,8 @@ def identify_command(
     else:
         result = fit_problem(problem, loaded, method_name, C, epsilon, remedy=chosen_remedy)
     if refine:
+        from shipid.cli.refine import refine_and_report
+
         used_C, used_epsilon = result.settings.get("C", C), result.settings.get("epsilon", epsilon)
         result = refine_and_report(
             result,
@@ -155,6 +161,8 @@ def identify_command(
 
 
 def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None) -> None:
+    from rich.table import Table
+
     summary = result.summary()
     grid = Table(
         title=f"{result.method}, {result.settings['derivative']}: "

@@ -6,18 +6,18 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
-from numpy.typing import NDArray
-from rich.progress import Progress
+from typing import TYPE_CHECKING
 
 from shipid.cli._app import console
 from shipid.errors import InputError
-from shipid.identification.refine import refine
-from shipid.identification.results import IdentifiedCoefficients
-from shipid.identification.uncertainty import attach, bootstrap, gauss_newton, with_bootstrap
-from shipid.ship import Ship
-from shipid.trial import Trial
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from shipid.identification.results import IdentifiedCoefficients
+    from shipid.ship import Ship
+    from shipid.trial import Trial
 
 
 @dataclass(frozen=True)
@@ -55,6 +55,11 @@ def refine_and_report(
     A diverging refinement writes the regression estimate to ``out`` and stops with an
     :class:`InputError` saying so.
     """
+    from rich.progress import Progress
+
+    from shipid.identification.refine import refine
+    from shipid.identification.uncertainty import attach, bootstrap, gauss_newton, with_bootstrap
+
     options.check(len(trials))
     with Progress(console=console, transient=True) as bar:
         task = bar.add_task("output-error refinement (leave one trial out)", total=None)

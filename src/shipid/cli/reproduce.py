@@ -8,7 +8,6 @@ from typing import Annotated
 
 import typer
 
-from shipid import reproduce as job
 from shipid.cli._app import app, console, reports_input_errors
 
 
@@ -23,6 +22,8 @@ def reproduce_command(
 ) -> None:
     """Reproduce the paper's Tables III-V and Figures 1-3, with our identifications beside
     them, predictions of unseen manoeuvres, the IMO check and a small noise study."""
+    from shipid import reproduce as job
+
     settings = job.PAPER if study else replace(job.PAPER, study_seeds=0)
     with console.status("starting") as status:
         folder = job.reproduce(

@@ -6,22 +6,16 @@ import json
 import math
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
-import numpy as np
-import pandas as pd
 import typer
-from rich.table import Table
 
 from shipid.cli._app import app, console, reports_input_errors
 from shipid.errors import InputError
-from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
-from shipid.metrics import trial_metrics
-from shipid.noise import parse_noise
-from shipid.plotting import save_figure, trial_figure
-from shipid.ship import Ship, load_coefficients, load_ship
-from shipid.simulate import simulate
-from shipid.trial import Trial
+
+if TYPE_CHECKING:
+    from shipid.manoeuvres import Manoeuvre, RudderSequence
+    from shipid.ship import Ship
 
 
 class ManoeuvreKind(StrEnum):
@@ -46,6 +40,8 @@ ShipOption = Annotated[str, typer.Option(help="Built-in ship name or path of a T
 
 def load_ship_with(ship: str, coefficients: Path | None) -> Ship:
     """The ship, with hydrodynamic coefficients replaced from a JSON file if one is given."""
+    from shipid.ship import load_coefficients, load_ship
+
     loaded = load_ship(ship)
     return loaded.with_coefficients(load_coefficients(coefficients)) if coefficients else loaded
 
@@ -69,6 +65,11 @@ def _rudder_radians(rudder: float | None, ship: Ship, what: str) -> float:
 
 def _read_sequence(path: Path | None, execute_time: float) -> RudderSequence:
     """A rudder sequence from a CSV file with columns ``t`` (s) and ``delta_c_deg`` (deg)."""
+    import numpy as np
+    import pandas as pd
+
+    from shipid.manoeuvres import RudderSequence
+
     if path is None:
         raise InputError("--sequence FILE is required for --manoeuvre sequence")
     try:
@@ -100,6 +101,8 @@ def build_manoeuvre(
     sequence: Path | None,
 ) -> Manoeuvre:
     """The manoeuvre the ``simulate`` options describe (angles given in degrees)."""
+    from shipid.manoeuvres import RudderSequence, Turning, ZigZag
+
     if kind is ManoeuvreKind.sequence:
         return _read_sequence(sequence, execute_time)
     delta = _rudder_radians(rudder, ship, f"--manoeuvre {kind.value}")
@@ -155,6 +158,11 @@ def simulate_command(
     plot: Annotated[Path | None, typer.Option(help="Figure to write (.png, .svg).")] = None,
 ) -> None:
     """Simulate a manoeuvre and write the trial (SI units, radians)."""
+    from shipid.noise import parse_noise
+    from shipid.plotting import save_figure, trial_figure
+    from shipid.simulate import simulate
+    from shipid.trial import Trial
+
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise InputError(f"--out {out}: use a .csv or .parquet file name")
     loaded = load_ship_with(ship, coefficients)
@@ -199,6 +207,12 @@ def metrics_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
 ) -> None:
     """IMO manoeuvring metrics of a trial and the MSC.137(76) criteria they can be judged on."""
+    from rich.table import Table
+
+    from shipid.metrics import trial_metrics
+    from shipid.ship import load_ship
+    from shipid.trial import Trial
+
     trial = Trial.read(trial_file)
     result = trial_metrics(
         trial,

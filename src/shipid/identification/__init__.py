@@ -7,49 +7,100 @@ The data flow, one module per box::
            ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
            ──► results (coefficients, errors, tables, JSON)
 
-:func:`identify` runs the chain; the pieces are public for finer control.
+:func:`identify` runs the chain; the pieces are public for finer control, each imported on
+first use (:mod:`shipid._lazy`).
 """
 
-from shipid.identification.derivatives import (
-    DERIVATIVES,
-    CentralDifference,
-    DerivativeEstimate,
-    DerivativeEstimator,
-    FivePointDifference,
-    ForwardDifference,
-    SavitzkyGolay,
-    SmoothingSpline,
-    derivative_estimator,
-)
-from shipid.identification.estimators import (
-    CrossValidatedRidge,
-    LeastAbsoluteDeviation,
-    LeastSquares,
-    LinearEpsilonSVR,
-    SklearnSVR,
-    standardise,
-    svr_objective,
-)
-from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
-from shipid.identification.regression import RegressionProblem, build_problem, feature_matrix
-from shipid.identification.remedies import (
-    REMEDIES,
-    Difference,
-    NoiseInjection,
-    Structured,
-    Tie,
-    parse_remedy,
-    refinement_basis,
-)
-from shipid.identification.results import IdentifiedCoefficients
-from shipid.identification.search import (
-    C_GRID,
-    EPSILON_GRID,
-    SearchResult,
-    search_hyperparameters,
-)
-from shipid.identification.state_estimation import KinematicSmoother
-from shipid.identification.svr_solver import SVRSolution, solve_svr
+from typing import TYPE_CHECKING
+
+from shipid._lazy import lazy_exports
+
+_EXPORTS = {
+    "shipid.identification.derivatives": (
+        "DERIVATIVES",
+        "CentralDifference",
+        "DerivativeEstimate",
+        "DerivativeEstimator",
+        "FivePointDifference",
+        "ForwardDifference",
+        "SavitzkyGolay",
+        "SmoothingSpline",
+        "derivative_estimator",
+    ),
+    "shipid.identification.estimators": (
+        "CrossValidatedRidge",
+        "LeastAbsoluteDeviation",
+        "LeastSquares",
+        "LinearEpsilonSVR",
+        "SklearnSVR",
+        "standardise",
+        "svr_objective",
+    ),
+    "shipid.identification.fit": ("METHODS", "fit_problem", "identify", "make_estimator"),
+    "shipid.identification.regression": ("RegressionProblem", "build_problem", "feature_matrix"),
+    "shipid.identification.remedies": (
+        "REMEDIES",
+        "Difference",
+        "NoiseInjection",
+        "Structured",
+        "Tie",
+        "parse_remedy",
+        "refinement_basis",
+    ),
+    "shipid.identification.results": ("IdentifiedCoefficients",),
+    "shipid.identification.search": (
+        "C_GRID",
+        "EPSILON_GRID",
+        "SearchResult",
+        "search_hyperparameters",
+    ),
+    "shipid.identification.state_estimation": ("KinematicSmoother",),
+    "shipid.identification.svr_solver": ("SVRSolution", "solve_svr"),
+}
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:
+    from shipid.identification.derivatives import (
+        DERIVATIVES,
+        CentralDifference,
+        DerivativeEstimate,
+        DerivativeEstimator,
+        FivePointDifference,
+        ForwardDifference,
+        SavitzkyGolay,
+        SmoothingSpline,
+        derivative_estimator,
+    )
+    from shipid.identification.estimators import (
+        CrossValidatedRidge,
+        LeastAbsoluteDeviation,
+        LeastSquares,
+        LinearEpsilonSVR,
+        SklearnSVR,
+        standardise,
+        svr_objective,
+    )
+    from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
+    from shipid.identification.regression import RegressionProblem, build_problem, feature_matrix
+    from shipid.identification.remedies import (
+        REMEDIES,
+        Difference,
+        NoiseInjection,
+        Structured,
+        Tie,
+        parse_remedy,
+        refinement_basis,
+    )
+    from shipid.identification.results import IdentifiedCoefficients
+    from shipid.identification.search import (
+        C_GRID,
+        EPSILON_GRID,
+        SearchResult,
+        search_hyperparameters,
+    )
+    from shipid.identification.state_estimation import KinematicSmoother
+    from shipid.identification.svr_solver import SVRSolution, solve_svr
 
 __all__ = [
     "C_GRID",

@@ -39,8 +39,6 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import make_smoothing_spline
-from scipy.signal import savgol_filter
 
 from shipid.errors import InputError
 
@@ -139,6 +137,8 @@ class SavitzkyGolay:
         return self.window
 
     def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        from scipy.signal import savgol_filter
+
         half = self.window // 2
         kept = np.arange(half, len(signals) - half)
         rates = savgol_filter(signals, self.window, self.order, deriv=1, delta=dt, axis=0)
@@ -170,6 +170,8 @@ class SmoothingSpline:
         return 2 * self.trim + 5
 
     def __call__(self, signals: NDArray[np.float64], dt: float) -> DerivativeEstimate:
+        from scipy.interpolate import make_smoothing_spline
+
         t = dt * np.arange(len(signals))
         splines = [make_smoothing_spline(t, column, lam=self.lam) for column in signals.T]
         kept = np.arange(self.trim, len(signals) - self.trim)
@@ -180,12 +182,21 @@ class SmoothingSpline:
         return DerivativeEstimate(kept, values, rates)
 
 
+def _kalman(**options: Any) -> DerivativeEstimator:
+    """The ``kalman`` smoother, imported on first use (it brings numba); importing its module
+    replaces this entry of :data:`DERIVATIVES` by the class."""
+    from shipid.identification.state_estimation import KinematicSmoother
+
+    return KinematicSmoother(**options)
+
+
 DERIVATIVES: dict[str, Callable[..., DerivativeEstimator]] = {
     "euler": ForwardDifference,
     "central": CentralDifference,
     "central4": FivePointDifference,
     "savgol": SavitzkyGolay,
     "spline": SmoothingSpline,
+    "kalman": _kalman,
 }
 """Estimator classes by the name the CLI and :func:`derivative_estimator` accept."""
 

@@ -31,11 +31,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import linprog
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.linear_model import RidgeCV
-from sklearn.svm import SVR
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from shipid.errors import InputError
@@ -216,6 +213,8 @@ class SklearnSVR(_LinearRegressor):
         check_non_negative(self.epsilon, "epsilon")
         started = time.perf_counter()
         Xs, ys, self.column_scale_, self.target_scale_ = standardise(X, y)
+        from sklearn.svm import SVR
+
         svr = SVR(
             kernel="linear",
             C=self.C,
@@ -273,6 +272,8 @@ class CrossValidatedRidge(_LinearRegressor):
         started = time.perf_counter()
         alphas = np.logspace(-14, 0, 29) if self.alphas is None else np.asarray(self.alphas)
         Xs, ys, column_scale, target_scale = standardise(X, y)
+        from sklearn.linear_model import RidgeCV
+
         ridge = RidgeCV(alphas=alphas * len(y), fit_intercept=self.fit_intercept).fit(Xs, ys)
         self.coef_ = ridge.coef_ * target_scale / column_scale
         self.intercept_ = float(ridge.intercept_ * target_scale)
@@ -301,6 +302,8 @@ class LeastAbsoluteDeviation(_LinearRegressor):
         Xs, ys, column_scale, target_scale = standardise(X, y)
         if self.fit_intercept:
             Xs = np.column_stack([Xs, np.ones(len(ys))])
+        from scipy.optimize import linprog
+
         result = linprog(
             -ys, A_eq=Xs.T, b_eq=np.zeros(Xs.shape[1]), bounds=(-1, 1), method="highs-ds"
         )

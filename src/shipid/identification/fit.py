@@ -9,38 +9,42 @@ whole chain from trials.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
-
-from sklearn.base import RegressorMixin
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 from shipid.errors import InputError
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator
-from shipid.identification.estimators import (
-    CrossValidatedRidge,
-    LeastAbsoluteDeviation,
-    LeastSquares,
-    LinearEpsilonSVR,
-    SklearnSVR,
-    check_non_negative,
-    check_positive,
-)
 from shipid.identification.regression import RegressionProblem, build_problem
 from shipid.identification.remedies import Remedy, parse_remedy
-from shipid.identification.results import IdentifiedCoefficients
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS
 from shipid.trial import Trial
+
+if TYPE_CHECKING:
+    from sklearn.base import RegressorMixin
+
+    from shipid.identification.results import IdentifiedCoefficients
 
 LIBSVM_MAX_ITER = 10_000_000
 """Iteration cap of ``svr-sklearn`` (seconds per equation here; the uncapped paper setting,
 C = 1e8, runs for hours): libsvm then stops with a ConvergenceWarning, never silently."""
 
+
+def _estimators() -> ModuleType:
+    """:mod:`shipid.identification.estimators`, imported on first use (it brings sklearn)."""
+    from shipid.identification import estimators
+
+    return estimators
+
+
 METHODS: dict[str, Callable[[float, float], RegressorMixin]] = {
-    "svr": lambda C, eps: LinearEpsilonSVR(C=C, epsilon=eps, fit_intercept=False),
-    "svr-sklearn": lambda C, eps: SklearnSVR(C=C, epsilon=eps, max_iter=LIBSVM_MAX_ITER),
-    "ols": lambda C, eps: LeastSquares(fit_intercept=False),
-    "ridge": lambda C, eps: CrossValidatedRidge(fit_intercept=False),
-    "lad": lambda C, eps: LeastAbsoluteDeviation(fit_intercept=False),
+    "svr": lambda C, eps: _estimators().LinearEpsilonSVR(C=C, epsilon=eps, fit_intercept=False),
+    "svr-sklearn": lambda C, eps: _estimators().SklearnSVR(
+        C=C, epsilon=eps, max_iter=LIBSVM_MAX_ITER
+    ),
+    "ols": lambda C, eps: _estimators().LeastSquares(fit_intercept=False),
+    "ridge": lambda C, eps: _estimators().CrossValidatedRidge(fit_intercept=False),
+    "lad": lambda C, eps: _estimators().LeastAbsoluteDeviation(fit_intercept=False),
 }
 """Estimator factories by method name; ``C`` and ``epsilon`` matter to the SVR methods only."""
 
@@ -59,8 +63,8 @@ def check_settings(method: str, C: Hyperparameter, epsilon: Hyperparameter) -> N
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     for equation in EQUATIONS:
-        check_positive(_per_equation(C, equation), "C")
-        check_non_negative(_per_equation(epsilon, equation), "epsilon")
+        _estimators().check_positive(_per_equation(C, equation), "C")
+        _estimators().check_non_negative(_per_equation(epsilon, equation), "epsilon")
 
 
 def make_estimator(method: str, C: float = 1e8, epsilon: float = 0.0) -> RegressorMixin:
@@ -119,6 +123,8 @@ def fit_problem(
         used["remedy"] = chosen.describe()
     if method in SVR_METHODS:
         used.update(C=_settings_value(C), epsilon=_settings_value(epsilon))
+    from shipid.identification.results import IdentifiedCoefficients
+
     return IdentifiedCoefficients(
         values=values,
         reference=dict(ship.coefficients) if ship else {},

@@ -6,24 +6,27 @@ the held-out trial (``sklearn.model_selection.LeaveOneGroupOut`` with the trial 
 The score is the held-out *target* prediction error, the root mean square of
 ``y - X w`` over the held-out rows divided by the root mean square of its targets (so that
 manoeuvres of different severity weigh alike), averaged over the held-out trials; lower is
-better.  Grid points run in parallel with joblib.
+better.  Grid points run through a :class:`~shipid.executor.Executor` (by default ``n_jobs``
+local processes).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from joblib import Parallel, delayed
 from numpy.typing import NDArray
-from sklearn.model_selection import LeaveOneGroupOut
 
 from shipid.errors import InputError
+from shipid.executor import Executor
 from shipid.identification.fit import SVR_METHODS, check_settings, make_estimator
 from shipid.identification.regression import RegressionProblem
 from shipid.terms import EQUATIONS
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 C_GRID: tuple[float, ...] = (1e3, 1e4, 1e5, 1e6, 1e7, 1e8)
 """The paper's range of C."""
@@ -67,6 +70,8 @@ def held_out_score(
     groups: NDArray[np.int64],
 ) -> NDArray[np.float64]:
     """Normalised held-out RMS target error of each leave-one-group-out fold, shape (folds,)."""
+    from sklearn.model_selection import LeaveOneGroupOut
+
     scores = []
     for train, test in LeaveOneGroupOut().split(X, y, groups):
         estimator = make_estimator(method, C, epsilon).fit(X[train], y[train])
@@ -82,6 +87,7 @@ def search_hyperparameters(
     epsilon_grid: Sequence[float] = EPSILON_GRID,
     n_jobs: int = 2,
     progress: Callable[[int, int], None] | None = None,
+    executor: Executor | None = None,
 ) -> SearchResult:
     """Score every (C, epsilon) of the grids on every equation; pick the best per equation.
 
@@ -93,10 +99,14 @@ def search_hyperparameters(
     C_grid, epsilon_grid : sequence of float
         C > 0 and epsilon >= 0, user's units.
     n_jobs : int
-        joblib workers.
+        Local worker processes of the default executor.
     progress : callable, optional
         Called as ``progress(done, total)`` after each grid point.
+    executor : Executor, optional
+        Where the grid points run (default ``Executor(n_jobs)``).
     """
+    import pandas as pd
+
     if method not in SVR_METHODS:
         raise InputError(
             f"the search tunes C and epsilon of {' or '.join(SVR_METHODS)}, not of {method!r}"
@@ -111,16 +121,12 @@ def search_hyperparameters(
     points = [
         (eq, float(C), float(eps)) for eq in EQUATIONS for C in C_grid for eps in epsilon_grid
     ]
-    tasks = (
-        delayed(_scored)(
-            method, eq, C, eps, problem.features[eq], problem.targets[eq], problem.trial_index
-        )
+    tasks = [
+        (method, eq, C, eps, problem.features[eq], problem.targets[eq], problem.trial_index)
         for eq, C, eps in points
-    )
+    ]
     rows = []
-    for done, row in enumerate(
-        Parallel(n_jobs=n_jobs, return_as="generator_unordered")(tasks), start=1
-    ):
+    for done, (_, row) in enumerate((executor or Executor(n_jobs)).run(_scored, tasks), start=1):
         rows.append(row)
         if progress is not None:
             progress(done, len(points))
