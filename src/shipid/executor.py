@@ -100,9 +100,9 @@ def _processes(
 def _dask(
     executor: Executor, function: Callable[..., Any], tasks: Sequence[Task], shared: Task
 ) -> Iterator[tuple[int, Any]]:
-    from distributed import as_completed
-
     with _dask_client(executor) as client:
+        from distributed import as_completed
+
         scattered = client.scatter(list(shared), broadcast=True) if shared else []
         futures = {
             client.submit(function, *scattered, *task, pure=False): index
@@ -115,8 +115,13 @@ def _dask(
 @contextmanager
 def _dask_client(executor: Executor) -> Iterator[Any]:
     """A client of the executor's scheduler; a ``LocalCluster`` started (and closed) for
-    ``"local"``.  An unreachable address is an :class:`InputError`."""
-    from distributed import Client, LocalCluster
+    ``"local"``.  An unreachable address, or Dask not installed, is an :class:`InputError`."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError(
+            "a Dask scheduler needs dask.distributed: pip install 'shipid[dask]'"
+        ) from None
 
     if executor.scheduler == "local":
         from joblib import effective_n_jobs
