@@ -1,0 +1,49 @@
+"""The quick start: ``import shipid.cli`` imports no heavy library, and the lazy exports
+still give every public name (checked in fresh interpreters, not timed)."""
+
+import subprocess
+import sys
+
+HEAVY = ("numpy", "pandas", "scipy", "sklearn", "matplotlib", "numba", "joblib", "distributed")
+
+
+def _fresh(code: str) -> str:
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=300
+    )
+    return done.stdout.strip()
+
+
+def test_the_command_line_imports_no_heavy_library():
+    code = f"import sys, shipid.cli; print([m for m in {HEAVY!r} if m in sys.modules])"
+    assert _fresh(code) == "[]"
+
+
+def test_every_public_name_resolves():
+    import shipid
+    import shipid.identification as ident
+
+    for package in (shipid, ident):
+        assert [name for name in package.__all__ if not hasattr(package, name)] == []
+        assert set(package.__all__) <= set(dir(package))
+
+
+def test_importing_the_simulate_module_keeps_shipid_simulate_the_function():
+    code = (
+        "import shipid, shipid.validation\n"  # validation imports the module shipid.simulate
+        "import shipid.simulate as s\n"
+        "print(callable(shipid.simulate), s is shipid.simulate)"
+    )
+    assert _fresh(code) == "True True"
+
+
+def test_registries_have_the_names_the_command_line_offers():
+    code = (
+        "from shipid.identification.names import DERIVATIVE_NAMES, METHOD_NAMES\n"
+        "from shipid.identification.derivatives import DERIVATIVES, describe\n"
+        "from shipid.identification.fit import METHODS\n"
+        "kalman = DERIVATIVES['kalman']()\n"  # imports the smoother, which registers itself
+        "print(tuple(METHODS) == METHOD_NAMES, tuple(DERIVATIVES) == DERIVATIVE_NAMES,"
+        " type(kalman) is DERIVATIVES['kalman'], describe(kalman).startswith('kalman'))"
+    )
+    assert _fresh(code) == "True True True True"
