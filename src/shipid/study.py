@@ -35,7 +35,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from importlib import metadata
 from pathlib import Path
@@ -283,8 +283,9 @@ def run_noise_study(
     executor : Executor, optional
         Where the cells run (default: ``settings.n_jobs`` local processes).
     cells : path, optional
-        An existing folder: each cell is written there as it finishes, and cells already
-        there (same key) are read instead of computed; the tables are assembled from it.
+        A folder (made when the first cell finishes): each cell is written there as it
+        finishes, and cells already there (same key) are read instead of computed; the tables
+        are assembled from it.
     progress : callable, optional
         Called as ``progress(done, total)`` (cells) at the start and after each cell.
 
@@ -297,30 +298,48 @@ def run_noise_study(
     ship = ship or load_ship("mariner")
     keys = [cell_key(ship, level, seed, spec, settings) for level, seed, spec in grid]
     folder = None if cells is None else Path(cells)
-    done: dict[int, tuple[dict[str, Any], IdentifiedCoefficients]] = {}
-    if folder is not None:
-        done = {i: cell for i, key in enumerate(keys) if (cell := _read_cell(folder, key))}
+    done = _stored_cells(folder, keys)
     todo = [i for i in range(len(grid)) if i not in done]
-    if progress is not None:
-        progress(len(done), len(grid))
-    if todo:
-        shared = _shared_inputs(ship, grid, settings)
-        tasks = [grid[i] for i in todo]
-        for n, (j, cell) in enumerate(
-            (executor or Executor(settings.n_jobs)).run(_run_cell, tasks, shared)
-        ):
-            index = todo[j]
-            if folder is not None:
-                _write_cell(folder, keys[index], cell_inputs(ship, *grid[index], settings), *cell)
-            done[index] = cell
-            if progress is not None:
-                progress(len(grid) - len(todo) + n + 1, len(grid))
+    report = progress or (lambda done, total: None)
+    report(len(done), len(grid))
+    executor = executor or Executor(settings.n_jobs)
+    for index, cell in _computed_cells(executor, ship, grid, todo, settings):
+        if folder is not None:
+            _write_cell(folder, keys[index], cell_inputs(ship, *grid[index], settings), *cell)
+        done[index] = cell
+        report(len(done), len(grid))
     if folder is not None:  # the same tables whether cells were computed now or before
-        done = {i: _read_cell(folder, key) for i, key in enumerate(keys)}  # type: ignore[misc]
+        done = _stored_cells(folder, keys)
     parts = [done[i] for i in range(len(grid))]
     runs = pd.DataFrame([row for row, _ in parts])
     results = {(row["level"], row["seed"], row["method"]): result for row, result in parts}
     return StudyResult(runs, summarise(runs), results, computed=len(todo))
+
+
+Cell = tuple[dict[str, Any], IdentifiedCoefficients]
+"""A finished cell: its score row and its result."""
+
+
+def _computed_cells(
+    executor: Executor,
+    ship: Ship,
+    grid: Sequence[tuple[float, int, MethodSpec]],
+    todo: Sequence[int],
+    settings: StudySettings,
+) -> Iterator[tuple[int, Cell]]:
+    """(grid index, cell) of the ``todo`` cells, as each finishes on ``executor``."""
+    if not todo:
+        return
+    shared = _shared_inputs(ship, grid, settings)
+    for j, cell in executor.run(_run_cell, [grid[i] for i in todo], shared):
+        yield todo[j], cell
+
+
+def _stored_cells(folder: Path | None, keys: Sequence[str]) -> dict[int, Cell]:
+    """The cells of ``keys`` (by position) that ``folder`` holds; none without a folder."""
+    if folder is None:
+        return {}
+    return {i: cell for i, key in enumerate(keys) if (cell := _read_cell(folder, key))}
 
 
 def _cell_grid(
@@ -400,11 +419,12 @@ def _write_cell(
     """``folder/<key>.json``: the result's coefficient document (:meth:`IdentifiedCoefficients
     .to_json`) with a member ``cell`` holding the inputs and the score row."""
     document = {**json.loads(result.to_json()), "cell": {"inputs": inputs, "row": row}}
+    folder.mkdir(parents=True, exist_ok=True)
     with atomic_output(folder / f"{key}.json") as tmp:
         Path(tmp).write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
 
 
-def _read_cell(folder: Path, key: str) -> tuple[dict[str, Any], IdentifiedCoefficients] | None:
+def _read_cell(folder: Path, key: str) -> Cell | None:
     """The (score row, result) stored under ``key``, or None if there is none."""
     path = folder / f"{key}.json"
     if not path.is_file():
@@ -443,7 +463,6 @@ def run_study_folder(
         )
     if force and not resume and (out / "cells").exists():
         shutil.rmtree(out / "cells")
-    (out / "cells").mkdir(parents=True, exist_ok=True)
     result = run_noise_study(
         levels, seeds, methods, ship, settings, executor, out / "cells", progress
     )
