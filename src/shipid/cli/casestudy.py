@@ -8,9 +8,7 @@ from typing import Annotated
 
 import typer
 
-from shipid.casestudy import load_case, run_case
 from shipid.cli._app import app, console, error_console, reports_input_errors
-from shipid.report.casestudy import write_case
 
 
 @app.command("casestudy")
@@ -26,6 +24,9 @@ def casestudy_command(
 ) -> None:
     """Import a case's measured trials, identify the model on its training trials, predict
     every other trial from its measured initial state and write a report."""
+    from shipid.casestudy import load_case, run_case
+    from shipid.report.casestudy import write_case
+
     loaded = load_case(case)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -9,9 +9,6 @@ from typing import Annotated
 import typer
 
 from shipid.cli._app import app, console, error_console, reports_input_errors
-from shipid.files import staged_directory
-from shipid.io import describe_import, import_trials, load_format
-from shipid.ship import load_ship
 
 
 @app.command("import")
@@ -29,6 +26,10 @@ def import_command(
     force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
 ) -> None:
     """Import measured trials into shipid CSV files (SI units, radians), all or nothing."""
+    from shipid.files import staged_directory
+    from shipid.io import describe_import, import_trials, load_format
+    from shipid.ship import load_ship
+
     format_ = load_format(fmt)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
