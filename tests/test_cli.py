@@ -89,8 +89,10 @@ def test_coefficients_file_changes_the_simulation(tmp_path):
         changed,
         "--coefficients",
         coefficients,
+        "--partial",
     )
     assert result.exit_code == 0
+    assert "lacks Xu" in result.stderr and "kept the ship's values" in result.stderr
     assert Trial.read(changed).psi[-1] > Trial.read(base).psi[-1]  # a stronger rudder turns faster
 
 

@@ -6,7 +6,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 from shipid.errors import InputError
@@ -28,7 +28,13 @@ def atomic_output(path: str | Path) -> Iterator[str]:
     The temporary name keeps the extension of ``path`` so that writers choosing their format
     by extension (matplotlib) still work.  A failed write leaves no file behind.
     """
-    path = Path(path)
+    with atomic_outputs(path) as (temporary,):
+        yield temporary
+
+
+@contextmanager
+def _staged(path: Path) -> Iterator[str]:
+    """A temporary file beside ``path`` (same extension), removed if still there at the end."""
     if not path.parent.is_dir():
         raise InputError(f"output folder {str(path.parent)!r} does not exist")
     fd, tmp = tempfile.mkstemp(
@@ -37,8 +43,6 @@ def atomic_output(path: str | Path) -> Iterator[str]:
     os.close(fd)
     try:
         yield tmp
-        os.chmod(tmp, 0o666 & ~_UMASK)
-        os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
@@ -67,3 +71,56 @@ def staged_directory(path: str | Path, force: bool) -> Iterator[Path]:
     finally:
         if stage.exists():
             shutil.rmtree(stage)
+
+
+def check_output_paths(outputs: dict[str, tuple[Path | None, tuple[str, ...]]]) -> None:
+    """Refuse, before any work, output paths that could not be written.
+
+    Parameters
+    ----------
+    outputs : dict
+        CLI flag (e.g. ``"--out"``) -> (path or None when not given, allowed suffixes such as
+        ``(".csv", ".parquet")``; empty: any).
+
+    Raises
+    ------
+    InputError
+        Naming the flag and the path: a suffix not allowed, a missing or unwritable folder, a
+        path that is a folder, or two flags naming the same file.
+    """
+    seen: dict[Path, str] = {}
+    for flag, (path, suffixes) in outputs.items():
+        if path is None:
+            continue
+        if suffixes and path.suffix.lower() not in suffixes:
+            raise InputError(f"{flag} {path}: use a {' or '.join(suffixes)} file name")
+        folder = path.parent
+        if not folder.is_dir():
+            raise InputError(f"{flag} {path}: output folder {str(folder)!r} does not exist")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise InputError(f"{flag} {path}: output folder {str(folder)!r} is not writable")
+        if path.is_dir():
+            raise InputError(f"{flag} {path}: is a folder, not a file name")
+        if path.exists() and not os.access(path, os.W_OK):
+            raise InputError(f"{flag} {path}: the existing file is not writable")
+        key = path.resolve()
+        if key in seen:
+            raise InputError(
+                f"{flag} {path}: the same file as {seen[key]}; give two different files"
+            )
+        seen[key] = flag
+
+
+@contextmanager
+def atomic_outputs(*paths: str | Path) -> Iterator[list[str]]:
+    """:func:`atomic_output` for several files written together: all or none move into place.
+
+    Yields one temporary path per entry of ``paths``, in order; every file is moved into place
+    only after the whole block succeeded.
+    """
+    with ExitStack() as stack:
+        temporaries = [stack.enter_context(_staged(Path(p))) for p in paths]
+        yield [str(t) for t in temporaries]
+        for temporary, path in zip(temporaries, paths, strict=True):
+            os.chmod(temporary, 0o666 & ~_UMASK)
+            os.replace(temporary, path)

@@ -11,13 +11,14 @@ dataclasses below report degrees and metres (the names say which).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
+from shipid.plausibility import check_angle_channels
 from shipid.trial import Trial
 
 Kind = Literal["turning", "zigzag"]
@@ -25,6 +26,8 @@ KINDS: tuple[str, ...] = ("turning", "zigzag")
 _COMMAND_ZERO = 1e-9  # rad: commands below this count as amidships
 _STEADY_WINDOW = 60.0  # s: the yaw rate must be settled over this last part of a turn
 _STEADY_TOLERANCE = 0.01  # relative spread of the yaw rate that counts as settled
+MIN_SAMPLES_AFTER_EXECUTE = 10
+"""A trial with fewer samples from the first rudder execute on is refused as too short."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +47,11 @@ def _reference(trial: Trial) -> _Reference:
     if ordered.size == 0:
         raise InputError(f"trial {trial.name!r}: delta_c is zero throughout; no rudder execute")
     e = int(ordered[0])
+    if len(trial) - e < MIN_SAMPLES_AFTER_EXECUTE:
+        raise InputError(
+            f"trial {trial.name!r}: {len(trial) - e} sample(s) from the first rudder execute "
+            f"(t = {trial.t[e]:g} s) on; metrics need at least {MIN_SAMPLES_AFTER_EXECUTE}"
+        )
     psi = np.unwrap(trial.psi)
     dx, dy = trial.x - trial.x[e], trial.y - trial.y[e]
     c, s = math.cos(psi[e]), math.sin(psi[e])
@@ -97,6 +105,10 @@ class TurningMetrics:
         2 U / |r| over the last 60 s, if the yaw rate has settled there (within 1 %).
     speed_loss : float or None
         1 - U_steady / U_approach (fraction) in the steady turn.
+    speed_loss_m_s : float or None
+        U_approach - U_steady, m/s.
+    reasons : dict of str to str
+        Why each ``None`` metric is not defined (metric name -> reason).
     """
 
     side: str
@@ -108,26 +120,55 @@ class TurningMetrics:
     tactical_diameter_m: float | None
     steady_turning_diameter_m: float | None
     speed_loss: float | None
+    speed_loss_m_s: float | None
+    reasons: dict[str, str] = field(default_factory=dict)
 
 
 def turning_metrics(trial: Trial) -> TurningMetrics:
-    """Advance, transfer, tactical diameter, steady turning diameter and speed loss of a turn."""
+    """Advance, transfer, tactical diameter, steady turning diameter and speed loss of a turn.
+
+    A metric that is not defined is ``None`` with its reason in ``reasons``: a heading change
+    never reached, a turn not settled, or a distance that is not positive (no turning circle).
+    """
     ref = _reference(trial)
     side_sign = 1.0 if ref.heading_change[-1] >= 0 else -1.0
     change = side_sign * ref.heading_change
-    at_90 = _first_crossing(change, math.pi / 2, ref.index)
-    at_180 = _first_crossing(change, math.pi, ref.index)
+    reached = math.degrees(float(np.max(change[ref.index :])))
+    reasons: dict[str, str] = {}
+
+    def at_change(name: str, degrees: float, values: NDArray[np.float64]) -> float | None:
+        crossing = _first_crossing(change, math.radians(degrees), ref.index)
+        if crossing is None:
+            reasons[name] = f"the heading change never reaches {degrees:g} deg ({reached:.3g} deg)"
+            return None
+        value = _at(values, crossing)
+        if value <= 0:
+            reasons[name] = (
+                f"{value:.3g} m at {degrees:g} deg heading change, not positive: not a turning "
+                "circle"
+            )
+            return None
+        return value
+
     steady = _steady_turn(trial, ref.index)
+    if steady is None:
+        for name in ("steady_turning_diameter_m", "speed_loss", "speed_loss_m_s"):
+            reasons[name] = (
+                f"the yaw rate has not settled (within {_STEADY_TOLERANCE:.0%} over the last "
+                f"{_STEADY_WINDOW:g} s after the execute)"
+            )
     return TurningMetrics(
         side="starboard" if side_sign > 0 else "port",
         rudder_deg=math.degrees(float(np.max(np.abs(trial.delta_c)))),
         execute_time_s=ref.time,
         approach_speed_m_s=ref.speed,
-        advance_m=None if at_90 is None else _at(ref.advance, at_90),
-        transfer_m=None if at_90 is None else side_sign * _at(ref.transfer, at_90),
-        tactical_diameter_m=None if at_180 is None else side_sign * _at(ref.transfer, at_180),
+        advance_m=at_change("advance_m", 90, ref.advance),
+        transfer_m=at_change("transfer_m", 90, side_sign * ref.transfer),
+        tactical_diameter_m=at_change("tactical_diameter_m", 180, side_sign * ref.transfer),
         steady_turning_diameter_m=None if steady is None else 2.0 * steady[0] / steady[1],
         speed_loss=None if steady is None else 1.0 - steady[0] / ref.speed,
+        speed_loss_m_s=None if steady is None else ref.speed - steady[0],
+        reasons=reasons,
     )
 
 
@@ -159,6 +200,8 @@ class ZigZagMetrics:
         Distance travelled along the track over that time.
     first_overshoot_deg, second_overshoot_deg : float or None
         Largest heading change beyond ``heading_deg`` after the second and third execute.
+    reasons : dict of str to str
+        Why each ``None`` metric is not defined (metric name -> reason).
     """
 
     first_execute: str
@@ -169,6 +212,7 @@ class ZigZagMetrics:
     initial_turning_distance_m: float | None
     first_overshoot_deg: float | None
     second_overshoot_deg: float | None
+    reasons: dict[str, str] = field(default_factory=dict)
 
 
 def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
@@ -194,6 +238,20 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
         heading = _infer_heading(change, reversals[0])
     at_switch = _first_crossing(change, heading, ref.index)
     distance = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(trial.x), np.diff(trial.y)))])
+    first, second = (
+        _overshoot(change, reversals, 0, heading),
+        _overshoot(-change, reversals, 1, heading),
+    )
+    reasons = {}
+    if at_switch is None:
+        never = f"the heading change never reaches {math.degrees(heading):g} deg"
+        reasons = {"time_to_second_execute_s": never, "initial_turning_distance_m": never}
+    for name, value, which in (
+        ("first_overshoot_deg", first, "second"),
+        ("second_overshoot_deg", second, "third"),
+    ):
+        if value is None:
+            reasons[name] = f"the record ends before the heading peak after the {which} execute"
     return ZigZagMetrics(
         first_execute="starboard" if sign > 0 else "port",
         rudder_deg=math.degrees(float(np.max(np.abs(trial.delta_c)))),
@@ -203,8 +261,9 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
         initial_turning_distance_m=(
             None if at_switch is None else _at(distance, at_switch) - float(distance[ref.index])
         ),
-        first_overshoot_deg=_overshoot(change, reversals, 0, heading),
-        second_overshoot_deg=_overshoot(-change, reversals, 1, heading),
+        first_overshoot_deg=first,
+        second_overshoot_deg=second,
+        reasons=reasons,
     )
 
 
@@ -312,9 +371,16 @@ def criteria(
 
 
 def trial_metrics(
-    trial: Trial, length: float, kind: Kind | None = None, heading: float | None = None
+    trial: Trial,
+    length: float,
+    kind: Kind | None = None,
+    heading: float | None = None,
+    rudder_limit: float | None = None,
+    check: bool = True,
 ) -> dict[str, object]:
     """All metrics and applicable criteria of one trial, as a JSON-ready dictionary.
+
+    Distances also appear in multiples of L (``*_L``).
 
     Parameters
     ----------
@@ -325,15 +391,29 @@ def trial_metrics(
         Inferred from ``delta_c`` if omitted (see :func:`infer_kind`).
     heading : float, optional
         Zig-zag heading angle, rad (inferred if omitted).
+    rudder_limit : float, optional
+        The ship's rudder limit, rad, for the plausibility check.
+    check : bool
+        Check the angle channels first (:func:`shipid.plausibility.check_angle_channels`);
+        false for simulated records, which are consistent by construction.
     """
+    if check:
+        check_angle_channels(trial.data, f"trial {trial.name!r}", length, rudder_limit)
     kind = kind or infer_kind(trial)
     if kind not in KINDS:
         raise InputError(f"kind must be one of {KINDS}, got {kind!r}")
     metrics = turning_metrics(trial) if kind == "turning" else zigzag_metrics(trial, heading)
     speed = _reference(trial).speed
+    values = asdict(metrics)
+    in_lengths = {
+        f"{name[:-2]}_L": None if value is None else value / length
+        for name, value in values.items()
+        if name.endswith("_m")
+    }
     return {
         "kind": kind,
-        **asdict(metrics),
+        **values,
+        **in_lengths,
         "length_over_speed_s": length / speed,
         "criteria": [asdict(c) for c in criteria(metrics, length, speed)],
     }

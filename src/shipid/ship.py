@@ -163,7 +163,17 @@ def load_ship(ship: str | Path) -> Ship:
             f"ship {str(ship)!r} is neither a built-in ship ({', '.join(BUILTIN_SHIPS)}) "
             "nor an existing ship file"
         )
-    return parse_ship(path.read_text(encoding="utf-8"), origin=str(path))
+    return parse_ship(_read_text(path), origin=str(path))
+
+
+def _read_text(path: Path) -> str:
+    """The UTF-8 text of a user's file; InputError naming the file if it cannot be read."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise InputError(f"{path}: not UTF-8 text (byte {err.start}: {err.reason})") from None
+    except OSError as err:
+        raise InputError(f"{path}: cannot be read ({err.strerror})") from None
 
 
 def parse_ship(text: str, origin: str = "<string>") -> Ship:
@@ -246,30 +256,32 @@ def _find_duplicate_key(text: str) -> str | None:
     return None
 
 
-def load_coefficients(path: str | Path) -> dict[str, float]:
+def load_coefficients(path: str | Path, partial: bool = False) -> dict[str, float]:
     """Read hydrodynamic coefficients from a JSON file with a member ``coefficients``.
 
     The member maps coefficient names (:data:`~shipid.terms.COEFFICIENT_NAMES`) to
-    nondimensional values; names it leaves out keep the ship's values when applied with
-    :meth:`Ship.with_coefficients`.
+    nondimensional values.  It must hold all 40 unless ``partial``; then the names it leaves
+    out keep the ship's values when applied with :meth:`Ship.with_coefficients`.
     """
-    return read_coefficient_document(path)[1]
+    return read_coefficient_document(path, partial)[1]
 
 
-def read_coefficient_document(path: str | Path) -> tuple[dict[str, Any], dict[str, float]]:
+def read_coefficient_document(
+    path: str | Path, partial: bool = False
+) -> tuple[dict[str, Any], dict[str, float]]:
     """The whole JSON document of a coefficient file, and its validated ``coefficients``.
 
     Raises
     ------
     InputError
-        If the file is missing or not JSON, lacks the member, or holds an unknown name or a
-        value that is not a finite number.
+        If the file is missing or not JSON, lacks the member, lacks a name (unless
+        ``partial``), or holds an unknown name or a value that is not a finite number.
     """
     path = Path(path)
+    if not path.is_file():
+        raise InputError(f"coefficient file {str(path)!r} does not exist")
     try:
-        document = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"coefficient file {str(path)!r} does not exist") from None
+        document = json.loads(_read_text(path))
     except json.JSONDecodeError as err:
         raise InputError(f"{path}: invalid JSON: {err}") from None
     members = document.get("coefficients") if isinstance(document, dict) else None
@@ -279,4 +291,10 @@ def read_coefficient_document(path: str | Path) -> tuple[dict[str, Any], dict[st
     if unknown:
         raise InputError(f"{path}: unknown coefficient name(s) {', '.join(unknown)}")
     values = {name: _finite_number(v, f"{path}: coefficient {name}") for name, v in members.items()}
+    missing = [name for name in COEFFICIENT_NAMES if name not in members]
+    if missing and not partial:
+        raise InputError(
+            f"{path}: coefficient(s) missing: {', '.join(missing)}; give all "
+            f"{len(COEFFICIENT_NAMES)} (or, in simulate, --partial to keep the ship's values)"
+        )
     return document, values

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.files import atomic_output
+from shipid.plausibility import check_angle_channels
 
 COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c", "U")
 
@@ -160,7 +161,8 @@ def check_trial_data(data: NDArray[np.float64], source: str) -> None:
     ------
     InputError
         On NaN or infinite values (naming ``source``, the column, the count and the first
-        bad row), fewer than two samples, or time not strictly increasing (naming the row).
+        bad row), fewer than two samples, time not strictly increasing (naming the row), or
+        implausible angle channels (:func:`shipid.plausibility.check_angle_channels`).
     """
     for j, column in enumerate(COLUMNS):
         bad = np.flatnonzero(~np.isfinite(data[:, j]))
@@ -175,3 +177,4 @@ def check_trial_data(data: NDArray[np.float64], source: str) -> None:
     if np.any(steps <= 0):
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise InputError(f"{source}: column 't' is not strictly increasing at row {row}")
+    check_angle_channels(data, source)

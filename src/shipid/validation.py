@@ -81,9 +81,9 @@ def validate(
 def _metrics(manoeuvre: Manoeuvre, trial: Trial, length: float) -> dict[str, object]:
     """IMO metrics with the manoeuvre's own kind and heading (not inferred from the record)."""
     if isinstance(manoeuvre, Turning):
-        return trial_metrics(trial, length, kind="turning")
+        return trial_metrics(trial, length, kind="turning", check=False)
     if isinstance(manoeuvre, ZigZag):
-        return trial_metrics(trial, length, kind="zigzag", heading=manoeuvre.heading)
+        return trial_metrics(trial, length, kind="zigzag", heading=manoeuvre.heading, check=False)
     return {}
 
 

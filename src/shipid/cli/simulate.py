@@ -13,14 +13,16 @@ import pandas as pd
 import typer
 from rich.table import Table
 
-from shipid.cli._app import app, console, reports_input_errors
+from shipid.cli._app import app, console, reports_input_errors, warn
 from shipid.errors import InputError
+from shipid.files import atomic_outputs, check_output_paths
 from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
-from shipid.metrics import trial_metrics
+from shipid.metrics import infer_kind, trial_metrics
 from shipid.noise import parse_noise
 from shipid.plotting import save_figure, trial_figure
 from shipid.ship import Ship, load_coefficients, load_ship
 from shipid.simulate import simulate
+from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import Trial
 
 
@@ -44,17 +46,35 @@ class TrialKind(StrEnum):
 ShipOption = Annotated[str, typer.Option(help="Built-in ship name or path of a TOML ship file.")]
 
 
-def load_ship_with(ship: str, coefficients: Path | None) -> Ship:
-    """The ship, with hydrodynamic coefficients replaced from a JSON file if one is given."""
+TRIAL_SUFFIXES = (".csv", ".parquet")
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def load_ship_with(ship: str, coefficients: Path | None, partial: bool = False) -> Ship:
+    """The ship, with hydrodynamic coefficients replaced from a JSON file if one is given.
+
+    With ``partial``, names the file lacks keep the ship's values (and stderr says which).
+    """
     loaded = load_ship(ship)
-    return loaded.with_coefficients(load_coefficients(coefficients)) if coefficients else loaded
+    if coefficients is None:
+        return loaded
+    values = load_coefficients(coefficients, partial=partial)
+    kept = [name for name in COEFFICIENT_NAMES if name not in values]
+    if kept:
+        warn(f"--partial: {coefficients} lacks {', '.join(kept)}; kept the ship's values")
+    return loaded.with_coefficients(values)
+
+
+def positive(value: float, flag: str, what: str = "number") -> float:
+    """A number flag checked positive and finite (``what`` it is names it in the message)."""
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"{flag} must be a positive {what}, got {value!r}")
+    return value
 
 
 def positive_radians(degrees: float, flag: str) -> float:
     """An angle flag given in degrees, checked positive and finite, in radians."""
-    if not (math.isfinite(degrees) and degrees > 0):
-        raise InputError(f"{flag} must be a positive angle in degrees, got {degrees!r}")
-    return math.radians(degrees)
+    return math.radians(positive(degrees, flag, "angle in degrees"))
 
 
 def _rudder_radians(rudder: float | None, ship: Ship, what: str) -> float:
@@ -125,17 +145,22 @@ def simulate_command(
     heading: Annotated[
         float | None,
         typer.Option(
-            help="Zig-zag heading change that reverses the rudder, deg (default: the rudder angle)."
+            help="Zig-zag only: heading change that reverses the rudder, deg "
+            "(default: the rudder angle)."
         ),
     ] = None,
     first: Annotated[Direction, typer.Option(help="Zig-zag first execute.")] = Direction.starboard,
     side: Annotated[Direction, typer.Option(help="Turning side.")] = Direction.starboard,
-    execute_time: Annotated[float, typer.Option(help="Time of the first rudder order, s.")] = 0.0,
+    execute_time: Annotated[
+        float, typer.Option(help="Time of the first rudder order, s (before --duration).")
+    ] = 0.0,
     duration: Annotated[float, typer.Option(help="Length of the record, s.")] = 300.0,
     rate: Annotated[float, typer.Option(help="Output sampling rate, Hz.")] = 2.0,
     max_step: Annotated[float, typer.Option(help="Largest integration step, s.")] = 0.05,
-    hold: Annotated[float, typer.Option(help="PRBS: time between sign draws, s.")] = 10.0,
-    seed: Annotated[int, typer.Option(help="Random seed of the PRBS and of the noise.")] = 0,
+    hold: Annotated[
+        float | None, typer.Option(help="PRBS only: time between sign draws, s [default: 10].")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Random seed (>= 0) of the PRBS and of the noise.")] = 0,
     noise: Annotated[
         str | None,
         typer.Option(
@@ -149,15 +174,27 @@ def simulate_command(
     coefficients: Annotated[
         Path | None,
         typer.Option(
-            help="JSON file whose member 'coefficients' replaces the ship's coefficients."
+            help="JSON file whose member 'coefficients' (all 40 names) replaces the ship's."
         ),
     ] = None,
-    plot: Annotated[Path | None, typer.Option(help="Figure to write (.png, .svg).")] = None,
+    partial: Annotated[
+        bool,
+        typer.Option(help="Accept a --coefficients file lacking names: the ship's values fill in."),
+    ] = False,
+    plot: Annotated[Path | None, typer.Option(help="Figure to write (.png, .svg, .pdf).")] = None,
 ) -> None:
     """Simulate a manoeuvre and write the trial (SI units, radians)."""
-    if out.suffix.lower() not in (".csv", ".parquet"):
-        raise InputError(f"--out {out}: use a .csv or .parquet file name")
-    loaded = load_ship_with(ship, coefficients)
+    check_output_paths({"--out": (out, TRIAL_SUFFIXES), "--plot": (plot, FIGURE_SUFFIXES)})
+    for flag, value in (("--duration", duration), ("--rate", rate), ("--max-step", max_step)):
+        positive(value, flag)
+    if not (math.isfinite(execute_time) and 0 <= execute_time < duration):
+        raise InputError(
+            f"--execute-time {execute_time:g} s must lie in [0, --duration {duration:g} s)"
+        )
+    if seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {seed}")
+    _refuse_ignored(manoeuvre, heading=heading, hold=hold, sequence=sequence)
+    loaded = load_ship_with(ship, coefficients, partial)
     plan = build_manoeuvre(
         manoeuvre,
         loaded,
@@ -166,7 +203,7 @@ def simulate_command(
         first,
         side,
         execute_time,
-        hold,
+        10.0 if hold is None else positive(hold, "--hold"),
         duration,
         seed,
         sequence,
@@ -174,15 +211,36 @@ def simulate_command(
     noise_model = parse_noise(noise) if noise is not None else None
     trial = simulate(loaded, plan, duration=duration, rate=rate, max_step=max_step)
     assert isinstance(trial, Trial)
+    if isinstance(plan, ZigZag) and infer_kind(trial) != "zigzag":
+        warn(
+            f"the heading change never reaches {math.degrees(plan.heading):g} deg within "
+            f"--duration {duration:g} s: the rudder is never reversed (a turn, not a zig-zag)"
+        )
     if noise_model is not None:
         trial = noise_model.apply(trial, seed=seed)
-    figure = trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship_length=loaded.L)
-    trial.write(out)
-    if plot is not None:
-        save_figure(figure, plot)
+    figure = (
+        trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship_length=loaded.L)
+        if plot
+        else None
+    )
+    with atomic_outputs(*([out, plot] if plot else [out])) as temporaries:
+        trial.write(temporaries[0])
+        if figure is not None:
+            save_figure(figure, temporaries[1])
     console.print(
         f"wrote {out} ({len(trial)} samples at {rate:g} Hz)" + (f" and {plot}" if plot else "")
     )
+
+
+def _refuse_ignored(kind: ManoeuvreKind, **given: object) -> None:
+    """Refuse a flag that the manoeuvre ``kind`` would ignore."""
+    applies = {"heading": ManoeuvreKind.zigzag, "hold": ManoeuvreKind.prbs}
+    applies["sequence"] = ManoeuvreKind.sequence
+    for name, value in given.items():
+        if value is not None and kind is not applies[name]:
+            raise InputError(
+                f"--{name} applies to --manoeuvre {applies[name].value} only, not {kind.value}"
+            )
 
 
 @app.command("metrics")
@@ -198,13 +256,19 @@ def metrics_command(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON object.")] = False,
 ) -> None:
-    """IMO manoeuvring metrics of a trial and the MSC.137(76) criteria they can be judged on."""
+    """IMO manoeuvring metrics of a trial and the MSC.137(76) criteria they can be judged on.
+
+    Distances in m and in ship lengths L; a metric the trial does not define is shown as
+    "not reached" with the reason.  --json keeps full precision.
+    """
+    loaded = load_ship(ship)
     trial = Trial.read(trial_file)
     result = trial_metrics(
         trial,
-        load_ship(ship).L,
+        loaded.L,
         kind=kind.value if kind else None,
         heading=None if heading is None else positive_radians(heading, "--heading"),
+        rudder_limit=loaded.rudder.max_angle,
     )
     if as_json:
         typer.echo(json.dumps(result, indent=2))
@@ -212,21 +276,52 @@ def metrics_command(
     table = Table(title=f"{trial_file.name}: {result['kind']}")
     table.add_column("metric")
     table.add_column("value", justify="right")
+    reasons: dict[str, str] = result["reasons"]  # type: ignore[assignment]
     for key, value in result.items():
-        if key not in ("kind", "criteria"):
-            table.add_row(key, _shown(value))
-    verdict = {True: "[green]pass[/]", False: "[red]FAIL[/]", None: "not reached"}
+        if key in _SHOWN:
+            label, unit = _SHOWN[key]
+            table.add_row(label, _with_unit(value, unit, loaded.L, reasons.get(key)))
     for criterion in result["criteria"]:  # type: ignore[attr-defined]
-        shown = _shown(criterion["value"])
+        value, limit, unit = criterion["value"], criterion["limit"], criterion["unit"]
+        verdict = {True: "pass", False: "FAIL", None: "not judged"}[criterion["passed"]]
         table.add_row(
-            f"criterion {criterion['name']}",
-            f"{shown} <= {criterion['limit']:.2f} {criterion['unit']}: "
-            f"{verdict[criterion['passed']]}",
+            f"criterion: {criterion['name'].replace('_', ' ')}",
+            f"{_with_unit(value, unit, loaded.L)} <= {_with_unit(limit, unit, loaded.L)}: "
+            f"{verdict}",
         )
     console.print(table)
 
 
-def _shown(value: object) -> str:
+_SHOWN: dict[str, tuple[str, str]] = {
+    "side": ("side", ""),
+    "first_execute": ("first execute", ""),
+    "rudder_deg": ("rudder", "deg"),
+    "heading_deg": ("heading", "deg"),
+    "execute_time_s": ("first execute at", "s"),
+    "approach_speed_m_s": ("approach speed", "m/s"),
+    "advance_m": ("advance", "m"),
+    "transfer_m": ("transfer", "m"),
+    "tactical_diameter_m": ("tactical diameter", "m"),
+    "steady_turning_diameter_m": ("steady turning diameter", "m"),
+    "speed_loss": ("speed loss", "%"),
+    "speed_loss_m_s": ("speed loss", "m/s"),
+    "time_to_second_execute_s": ("time to second execute", "s"),
+    "initial_turning_distance_m": ("initial turning distance", "m"),
+    "first_overshoot_deg": ("first overshoot", "deg"),
+    "second_overshoot_deg": ("second overshoot", "deg"),
+    "length_over_speed_s": ("L / V", "s"),
+}
+"""Metric key -> (label, display unit) of the ``metrics`` table."""
+
+
+def _with_unit(value: object, unit: str, length: float, reason: str | None = None) -> str:
+    """A metric for display: rounded, with its unit, lengths also in multiples of L."""
     if value is None:
-        return "not reached"
-    return f"{value:.2f}" if isinstance(value, float) else str(value)
+        return "not reached" + (f" ({reason})" if reason else "")
+    if not isinstance(value, float | int) or isinstance(value, bool):
+        return str(value)
+    if unit == "%":
+        return f"{100 * value:.1f} %"
+    if unit == "m":
+        return f"{value:.1f} m ({value / length:.2f} L)"
+    return f"{value:.2f} {unit}"

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
+from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS, terms_of
 from shipid.trial import Trial, check_trial_data
@@ -179,9 +180,9 @@ def build_problem(
     ------
     InputError
         On NaN or infinite values, time not strictly increasing or not uniformly sampled,
-        a rudder column that looks like degrees, a trial too short for the estimator, fewer
-        rows than coefficients, or a ship without usable masses; the message names the trial
-        and column.
+        implausible angle channels (:mod:`shipid.plausibility`), a trial too short for the
+        estimator, fewer rows than coefficients, or a ship without usable masses; the message
+        names the trial and column.
     """
     trials = [trials] if isinstance(trials, Trial) else list(trials)
     if not trials:
@@ -190,7 +191,7 @@ def build_problem(
     mass = _mass_matrix(ship)
     labels = tuple(trial.name or f"trial {i}" for i, trial in enumerate(trials))
     for trial, label in zip(trials, labels, strict=True):
-        _check_trial(trial, label, estimator.min_samples)
+        _check_trial(trial, label, estimator.min_samples, ship)
     parts = [_trial_rows(trial, ship, mass, estimator) for trial in trials]
     n_rows = sum(len(part[2]) for part in parts)
     widest = max(len(terms_of(eq)) for eq in EQUATIONS)
@@ -238,7 +239,7 @@ def _time_step(trial: Trial) -> float:
     return float(np.mean(np.diff(trial.t)))
 
 
-def _check_trial(trial: Trial, label: str, min_samples: int) -> None:
+def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None:
     check_trial_data(trial.data, label)
     if len(trial) < min_samples:
         raise InputError(
@@ -254,12 +255,7 @@ def _check_trial(trial: Trial, label: str, min_samples: int) -> None:
             f"{label}: column 't' is not uniformly sampled (step {steps[row - 1]:.9g} s at row "
             f"{row}, median {median:.9g} s); resample the trial first"
         )
-    largest = float(np.max(np.abs(trial.delta)))
-    if largest > math.pi / 2:
-        raise InputError(
-            f"{label}: column 'delta' reaches {largest:.4g}, more than pi/2 rad: it looks like "
-            "degrees, but trials carry radians"
-        )
+    check_angle_channels(trial.data, label, length=ship.L, rudder_limit=ship.rudder.max_angle)
 
 
 def _mass_matrix(ship: Ship) -> NDArray[np.float64]:

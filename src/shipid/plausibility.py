@@ -1,0 +1,149 @@
+"""One plausibility check of a trial's angle channels: degrees where radians belong, and worse.
+
+Criteria (they hold for any ship, model to full scale):
+
+* **Heading against yaw rate.**  psi' = r exactly in the 3-DOF model, so the unwrapped heading
+  change ``D(t) = psi(t) - psi(0)`` must match the integral of r, ``P(t)`` (trapezoidal).  When
+  either reaches :data:`MIN_TURN` (5.7 deg), the least-squares ratio ``k = <D, P> / <P, P>``
+  must lie in [1/2, 2].  ``k`` near 180/pi (57.3) means psi is in degrees; near pi/180 that r
+  is in deg/s; anything else outside [1/2, 2] with both channels turning that psi and r
+  disagree.  Wrapped headings (in [-pi, pi] or [0, 2 pi)) are legitimate: psi is unwrapped
+  first.
+* **Heading jumps.**  One sample's heading step may not differ from ``r dt`` by more than
+  :data:`MAX_JUMP` (20 deg) after unwrapping.
+* **Rudder.**  |delta| and |delta_c| stay below pi/2 (no rudder turns beyond 90 deg) when the
+  ship is unknown, and below max(45 deg, the ship's limit + 5 deg) when it is known; beyond
+  2 pi the column is certainly in degrees.
+* **Yaw rate.**  With the ship length known, the nondimensional rate r' = |r| L / U stays
+  below :data:`MAX_R_PRIME` (3: a turning radius of L/3; ships turn with radii above L/2), U
+  floored at a tenth of the trial's median speed.
+
+Every refusal is an :class:`~shipid.errors.InputError` naming the source, the column and the
+evidence.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shipid.errors import InputError
+
+MIN_TURN = 0.1
+"""rad: heading change (or integral of r) from which the heading and yaw rate are compared."""
+RATIO_RANGE = (0.5, 2.0)
+"""Accepted range of the ratio of the heading change to the integral of r."""
+MAX_JUMP = math.radians(20)
+"""rad: largest heading step beyond ``r dt`` between two samples."""
+MAX_R_PRIME = 3.0
+"""Largest plausible nondimensional yaw rate r' = |r| L / U."""
+UNKNOWN_SHIP_RUDDER = math.pi / 2
+"""rad: rudder bound when the ship is not known."""
+SHIP_RUDDER_FLOOR = math.radians(45)
+"""rad: the rudder bound with a ship is max(this, its limit + :data:`SHIP_RUDDER_MARGIN`)."""
+SHIP_RUDDER_MARGIN = math.radians(5)
+
+_DEG = 180 / math.pi
+_T, _PSI, _R, _DELTA, _DELTA_C, _U = 0, 3, 6, 7, 8, 9  # positions in shipid.trial.COLUMNS
+
+
+def check_angle_channels(
+    data: NDArray[np.float64],
+    source: str,
+    length: float | None = None,
+    rudder_limit: float | None = None,
+) -> None:
+    """Refuse trial data (shape (n, 10), the trial columns) whose angles are implausible.
+
+    Parameters
+    ----------
+    data : ndarray, shape (n, 10)
+        Finite values, time strictly increasing (checked before).
+    source : str
+        Names the trial in messages.
+    length : float, optional
+        Ship length L, m: enables the r' check.
+    rudder_limit : float, optional
+        The ship's rudder limit, rad: tightens the rudder bound (see the module docstring).
+
+    Raises
+    ------
+    InputError
+        Naming the column and the evidence, e.g. "column 'psi' looks like degrees".
+    """
+    _check_rudder(data, source, rudder_limit)
+    _check_heading(data, source)
+    if length is not None:
+        _check_yaw_rate(data, source, length)
+
+
+def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | None) -> None:
+    if rudder_limit is None:
+        bound, why = UNKNOWN_SHIP_RUDDER, "no rudder turns beyond 90 deg"
+    else:
+        bound = max(SHIP_RUDDER_FLOOR, rudder_limit + SHIP_RUDDER_MARGIN)
+        why = f"the ship's rudder limit is {math.degrees(rudder_limit):.3g} deg"
+    for column, j in (("delta", _DELTA), ("delta_c", _DELTA_C)):
+        largest = float(np.max(np.abs(data[:, j])))
+        if largest > bound:
+            verdict = "it looks like degrees" + (" (beyond 2 pi)" if largest > 2 * math.pi else "")
+            raise InputError(
+                f"{source}: column {column!r} reaches {largest:.4g} rad ({largest * _DEG:.4g} "
+                f"deg), beyond {bound * _DEG:.3g} deg ({why}): {verdict}, but trials carry "
+                "radians"
+            )
+
+
+def _check_heading(data: NDArray[np.float64], source: str) -> None:
+    t, psi, r = data[:, _T], np.unwrap(data[:, _PSI]), data[:, _R]
+    steps = np.diff(psi)
+    turned = 0.5 * (r[1:] + r[:-1]) * np.diff(t)
+    change, integral = np.cumsum(steps), np.cumsum(turned)
+    largest_change, largest_integral = np.max(np.abs(change)), np.max(np.abs(integral))
+    if max(largest_change, largest_integral) >= MIN_TURN:
+        power = float(integral @ integral)
+        ratio = float(change @ integral) / power if power > 0 else math.inf
+        low, high = RATIO_RANGE
+        evidence = (
+            f"largest heading change {largest_change:.4g}, largest integral of r "
+            f"{largest_integral:.4g}, in the file's units"
+        )
+        if low * _DEG <= ratio <= high * _DEG:
+            raise InputError(
+                f"{source}: column 'psi' looks like degrees: dpsi/dt is {ratio:.3g} x r "
+                f"({evidence}); trials carry radians"
+            )
+        if low / _DEG <= ratio <= high / _DEG:
+            raise InputError(
+                f"{source}: column 'r' looks like deg/s: r is {1 / ratio:.3g} x dpsi/dt "
+                f"({evidence}); trials carry rad/s"
+            )
+        if not low <= ratio <= high and min(largest_change, largest_integral) >= MIN_TURN:
+            raise InputError(
+                f"{source}: columns 'psi' and 'r' disagree: dpsi/dt is {ratio:.3g} x r "
+                f"({evidence}); dpsi/dt must equal r"
+            )
+    misfit = np.abs(steps - turned)
+    if misfit.size and misfit.max() > MAX_JUMP:
+        row = int(np.argmax(misfit)) + 1
+        raise InputError(
+            f"{source}: column 'psi' jumps by {math.degrees(steps[row - 1]):.4g} deg at row "
+            f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg"
+        )
+
+
+def _check_yaw_rate(data: NDArray[np.float64], source: str, length: float) -> None:
+    speed = np.abs(data[:, _U])
+    typical = float(np.median(speed))
+    if typical <= 0:
+        return  # a ship at rest: r' is not defined
+    r_prime = np.abs(data[:, _R]) * length / np.maximum(speed, 0.1 * typical)
+    row = int(np.argmax(r_prime))
+    if r_prime[row] > MAX_R_PRIME:
+        raise InputError(
+            f"{source}: column 'r' reaches {data[row, _R]:.4g} rad/s at row {row}, "
+            f"r' = |r| L / U = {r_prime[row]:.3g} > {MAX_R_PRIME:g} (a turning radius under "
+            "L/3): it looks like deg/s, but trials carry rad/s"
+        )
