@@ -7,11 +7,13 @@ verbatim) and messages are not wrapped mid-sentence when the output is not a ter
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import ParamSpec, TypeVar
 
 import typer
 from rich.console import Console
+from rich.progress import Progress
 
 from shipid.errors import InputError
 
@@ -33,6 +35,41 @@ R = TypeVar("R")
 def warn(message: str) -> None:
     """Print ``warning: message`` on stderr (for a flag that is ignored or a doubtful input)."""
     error_console.print(f"warning: {message}")
+
+
+@contextmanager
+def progress(description: str) -> Iterator[Callable[[int, int], None]]:
+    """A callback ``report(done, total)`` shown on stderr while the block runs.
+
+    A transient bar on a terminal; otherwise a line ``description: done/total`` at each tenth
+    of the work, so that logs show it too.
+    """
+    if error_console.is_terminal:
+        with Progress(console=error_console, transient=True) as bar:
+            task = bar.add_task(description, total=None)
+            yield lambda done, total: bar.update(task, completed=done, total=total)
+        return
+    shown = [-1]
+
+    def report(done: int, total: int) -> None:
+        tenth = 10 * done // max(total, 1)
+        if tenth > shown[0]:
+            shown[0] = tenth
+            error_console.print(f"{description}: {done}/{total}")
+
+    yield report
+
+
+@contextmanager
+def stages(first: str) -> Iterator[Callable[[str], None]]:
+    """A callback ``stage(message)`` shown on stderr: a spinner on a terminal, else one line
+    per stage."""
+    if error_console.is_terminal:
+        with error_console.status(first) as status:
+            yield lambda message: status.update(message)
+        return
+    error_console.print(first)
+    yield lambda message: error_console.print(message)
 
 
 def reports_input_errors(command: Callable[P, R]) -> Callable[P, R]:

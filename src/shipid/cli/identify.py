@@ -7,12 +7,12 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import Progress
 from rich.table import Table
 
-from shipid.cli._app import app, console, reports_input_errors
+from shipid.cli._app import app, console, progress, reports_input_errors, warn
 from shipid.cli.refine import RefineOptions, refine_and_report
 from shipid.errors import InputError
+from shipid.files import atomic_outputs, check_output_paths
 from shipid.identification import (
     DERIVATIVES,
     METHODS,
@@ -25,7 +25,9 @@ from shipid.identification import (
     search_hyperparameters,
 )
 from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
+from shipid.identification.regression import check_identifiable
 from shipid.ship import load_ship
+from shipid.terms import EQUATIONS
 from shipid.trial import Trial
 
 Method = Enum("Method", {name: name for name in METHODS}, type=str)  # type: ignore[misc]
@@ -34,11 +36,8 @@ DEFAULT_METHOD = Method("svr")
 DEFAULT_DERIVATIVE = Derivative("central4")
 
 
-def _check_output(path: Path, suffixes: tuple[str, ...], option: str) -> None:
-    if path.suffix.lower() not in suffixes:
-        raise InputError(f"{option} {path}: use a {' or '.join(suffixes)} file name")
-    if not path.parent.is_dir():
-        raise InputError(f"{option} {path}: output folder {str(path.parent)!r} does not exist")
+MAX_SAMPLES = 200_000
+"""Most trial samples ``identify`` takes (all trials together); more: resample first."""
 
 
 @app.command("identify")
@@ -72,12 +71,15 @@ def identify_command(
     ] = False,
     savgol_window: Annotated[int, typer.Option(help="Savitzky-Golay window, samples.")] = 7,
     savgol_order: Annotated[int, typer.Option(help="Savitzky-Golay polynomial order.")] = 3,
-    n_jobs: Annotated[int, typer.Option(help="Parallel workers for --search and --bootstrap.")] = 2,
+    n_jobs: Annotated[
+        int, typer.Option(help="Parallel workers (>= 1) for --search and --bootstrap.")
+    ] = 2,
     remedy: Annotated[
         str,
         typer.Option(
-            help="Drift remedy: none, noise-injection[:K], difference or structured[:TIES] "
-            "(see shipid.identification.remedies)."
+            help="Drift remedy against noisy accelerations: none; noise-injection[:K] (fit "
+            "on K noisy copies); difference (fit differences of successive samples); "
+            "structured[:TIES] (tie coefficients the physics relates)."
         ),
     ] = "none",
     refine: Annotated[
@@ -87,44 +89,62 @@ def identify_command(
             "and report standard errors."
         ),
     ] = False,
-    segment: Annotated[float, typer.Option(help="--refine: shooting segment length, s.")] = 60.0,
+    segment: Annotated[
+        float | None, typer.Option(help="--refine only: shooting segment length, s [default: 60].")
+    ] = None,
     bootstrap: Annotated[
-        int, typer.Option(help="--refine: bootstrap resamples over trials (0: none).")
-    ] = 0,
-    seed: Annotated[int, typer.Option(help="--refine: seed of the bootstrap resampling.")] = 0,
+        int | None,
+        typer.Option(help="--refine only: bootstrap resamples over trials [default: 0, none]."),
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option(help="--refine only: seed of the bootstrap [default: 0].")
+    ] = None,
 ) -> None:
-    """Identify the 40 Abkowitz coefficients from trials (SI units, radians)."""
+    """Identify the 40 Abkowitz coefficients from trials (SI units, radians).
+
+    Refuses trials that cannot determine the coefficients (naming those no trial excites)
+    and flags every coefficient whose standard error exceeds 50 % or 100 % of its value.
+    """
     method_name, derivative_name = method.value, derivative.value
     check_settings(method_name, C, epsilon)
     chosen_remedy = parse_remedy(remedy)
     if search and chosen_remedy is not None:
         raise InputError("--search tunes C and epsilon without a remedy: drop --remedy or --search")
-    _check_output(out, (".json",), "--out")
-    refine_options = RefineOptions(segment, bootstrap, seed, n_jobs)
+    if search and method_name not in SVR_METHODS:
+        raise InputError("--search tunes C and epsilon: use it with --method svr or svr-sklearn")
+    if n_jobs < 1:
+        raise InputError(f"--n-jobs must be at least 1 worker, got {n_jobs}")
+    check_output_paths({"--out": (out, (".json",)), "--table": (table, (".md", ".csv"))})
+    given = [
+        f
+        for f, v in (("--segment", segment), ("--bootstrap", bootstrap), ("--seed", seed))
+        if v is not None
+    ]
+    if given and not refine:
+        raise InputError(f"{', '.join(given)} apply only with --refine: add --refine or drop them")
+    refine_options = RefineOptions(
+        60.0 if segment is None else segment, bootstrap or 0, seed or 0, n_jobs
+    )
     if refine:
         refine_options.check(len(trial_files))
-    if table is not None:
-        _check_output(table, (".md", ".csv"), "--table")
     options = (
         {"window": savgol_window, "order": savgol_order} if derivative_name == "savgol" else {}
     )
     estimator = derivative_estimator(derivative_name, **options)
     loaded = load_ship(ship)
     trials = [Trial.read(path) for path in trial_files]
+    total = sum(len(trial) for trial in trials)
+    if total > MAX_SAMPLES:
+        raise InputError(
+            f"{total} samples in all: identify takes at most {MAX_SAMPLES}; resample the trials "
+            "first, e.g. shipid resample IN --rate 2 --out OUT"
+        )
     problem = build_problem(trials, loaded, estimator)
+    for message in check_identifiable(problem):
+        warn(message)
     if search:
-        if method_name not in SVR_METHODS:
-            raise InputError(
-                "--search tunes C and epsilon: use it with --method svr or svr-sklearn"
-            )
-        with Progress(console=console, transient=True) as bar:
-            task = bar.add_task("leave-one-manoeuvre-out search", total=None)
-            found = search_hyperparameters(
-                problem,
-                method_name,
-                n_jobs=n_jobs,
-                progress=lambda done, total: bar.update(task, completed=done, total=total),
-            )
+        with progress("leave-one-manoeuvre-out search") as report:
+            found = search_hyperparameters(problem, method_name, n_jobs=n_jobs, progress=report)
         result = fit_problem(
             problem,
             loaded,
@@ -135,6 +155,13 @@ def identify_command(
         )
     else:
         result = fit_problem(problem, loaded, method_name, C, epsilon, remedy=chosen_remedy)
+    result = result.with_regression_errors(
+        {
+            name: error
+            for equation in EQUATIONS
+            for name, error in problem.standard_errors(equation, result.values).items()
+        }
+    )
     if refine:
         used_C, used_epsilon = result.settings.get("C", C), result.settings.get("epsilon", epsilon)
         result = refine_and_report(
@@ -148,9 +175,10 @@ def identify_command(
             out,
             basis=refinement_basis(chosen_remedy),
         )
-    result.write_json(out)
-    if table is not None:
-        result.write_table(table)
+    with atomic_outputs(*([out, table] if table else [out])) as temporaries:
+        result.write_json(temporaries[0])
+        if table is not None:
+            result.write_table(temporaries[1])
     _print_summary(result, out, table)
 
 
@@ -187,6 +215,10 @@ def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None
     console.print(grid)
     if summary["n_above_10pct"]:
         console.print(f"{summary['n_above_10pct']} coefficient(s) more than 10 % off")
+    flags = result.flags()
+    for level in sorted(set(flags.values()), reverse=True):
+        names = [name for name, flag in flags.items() if flag == level]
+        console.print(f"standard error {level} of the value: {', '.join(names)}")
     console.print(f"wrote {out}" + (f" and {table}" if table else ""))
 
 

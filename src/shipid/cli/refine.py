@@ -9,9 +9,8 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
-from rich.progress import Progress
 
-from shipid.cli._app import console
+from shipid.cli._app import console, progress, stages
 from shipid.errors import InputError
 from shipid.identification.refine import refine
 from shipid.identification.results import IdentifiedCoefficients
@@ -56,8 +55,7 @@ def refine_and_report(
     :class:`InputError` saying so.
     """
     options.check(len(trials))
-    with Progress(console=console, transient=True) as bar:
-        task = bar.add_task("output-error refinement (leave one trial out)", total=None)
+    with progress("output-error refinement, fits done (all trials, then each left out)") as report:
         try:
             refinement = refine(
                 start,
@@ -66,17 +64,17 @@ def refine_and_report(
                 regress=regress,
                 basis=basis,
                 segment=options.segment,
-                progress=lambda done, total: bar.update(task, completed=done, total=total),
+                progress=report,
             )
         except InputError as error:
             start.write_json(out)
             raise InputError(f"{error}; the regression estimate was written to {out}") from None
-        if not refinement.accepted:
-            console.print(refinement.message)
-            return refinement.result
-        uncertainty = gauss_newton(refinement.fit)
-        if options.n_bootstrap:
-            bar.update(task, description=f"bootstrap over trials ({options.n_bootstrap})")
+    if not refinement.accepted:
+        console.print(refinement.message)
+        return refinement.result
+    uncertainty = gauss_newton(refinement.fit)
+    if options.n_bootstrap:
+        with stages(f"bootstrap over trials ({options.n_bootstrap} resamples)"):
             samples = bootstrap(
                 start.vector(),
                 trials,
@@ -87,7 +85,7 @@ def refine_and_report(
                 n_jobs=options.n_jobs,
                 basis=basis,
             )
-            uncertainty = with_bootstrap(uncertainty, samples)
+        uncertainty = with_bootstrap(uncertainty, samples)
     console.print(refinement.message)
     if uncertainty.undetermined:
         console.print(

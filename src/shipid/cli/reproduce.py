@@ -9,7 +9,7 @@ from typing import Annotated
 import typer
 
 from shipid import reproduce as job
-from shipid.cli._app import app, console, reports_input_errors
+from shipid.cli._app import app, console, reports_input_errors, stages
 
 
 @app.command("reproduce")
@@ -24,8 +24,6 @@ def reproduce_command(
     """Reproduce the paper's Tables III-V and Figures 1-3, with our identifications beside
     them, predictions of unseen manoeuvres, the IMO check and a small noise study."""
     settings = job.PAPER if study else replace(job.PAPER, study_seeds=0)
-    with console.status("starting") as status:
-        folder = job.reproduce(
-            out, force=force, progress=lambda message: status.update(message), settings=settings
-        )
+    with stages("starting") as stage:
+        folder = job.reproduce(out, force=force, progress=stage, settings=settings)
     console.print(f"results written to {folder}/")

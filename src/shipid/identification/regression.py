@@ -156,6 +156,49 @@ class RegressionProblem:
             for eq in EQUATIONS
         }
 
+    def weak_columns(self, equation: str) -> tuple[str, ...]:
+        """Coefficients of one equation the data cannot determine, most affected first.
+
+        A column that is zero throughout, and the columns that carry (component of magnitude
+        at least 0.3) a right singular vector of the unit-norm-column matrix whose singular
+        value is below 1 / :data:`MAX_CONDITION` of the largest.
+        """
+        matrix = self.features[equation]
+        norms = np.linalg.norm(matrix, axis=0)
+        names = self.column_names[equation]
+        zero = [name for name, norm in zip(names, norms, strict=True) if norm == 0]
+        _, singular, vt = np.linalg.svd(matrix / _column_norms(matrix), full_matrices=False)
+        weak = vt[singular < singular[0] / MAX_CONDITION]
+        weight = np.max(np.abs(weak), axis=0) if len(weak) else np.zeros(len(names))
+        order = np.argsort(-weight)
+        carried = [names[j] for j in order if weight[j] >= 0.3 and names[j] not in zero]
+        return (*zero, *carried)
+
+    def standard_errors(self, equation: str, values: Mapping[str, float]) -> dict[str, float]:
+        """Least-squares standard errors of one equation's coefficients at ``values``.
+
+        ``sigma^2 [(A'A)^-1]_jj`` with the residual variance ``sigma^2 = |b - A c|^2 / (n - p)``
+        of the fit ``c`` (nondimensional, like the coefficients); ``inf`` for a coefficient
+        the data cannot determine (rank-deficient ``A``).
+        """
+        matrix, target = self.features[equation], self.targets[equation]
+        names = self.column_names[equation]
+        residual = target - matrix @ np.array([values[name] for name in names])
+        dof = max(len(target) - len(names), 1)
+        variance = float(residual @ residual) / dof
+        _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+        tiny = singular <= singular[0] * np.finfo(float).eps * max(matrix.shape)
+        inverse = np.where(tiny, np.inf, 1 / np.where(tiny, 1.0, singular) ** 2)
+        with np.errstate(invalid="ignore"):  # 0 * inf for columns outside a null direction
+            spread = np.nansum(vt**2 * inverse[:, None], axis=0)
+        return dict(zip(names, map(float, np.sqrt(variance * spread)), strict=True))
+
+
+MAX_CONDITION = 1e6
+"""Largest condition number (unit-norm columns) of an equation's matrix taken as determined:
+beyond it a relative change of 1e-6 in the data (derivative errors alone are larger) can move
+the estimate along the weak direction by its own size."""
+
 
 def _column_norms(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
     norms = np.linalg.norm(matrix, axis=0)
@@ -274,3 +317,78 @@ def _mass_matrix(ship: Ship) -> NDArray[np.float64]:
             "values, a positive diagonal and an invertible sway-yaw block)"
         )
     return mass
+
+
+MIN_RUDDER_SPAN = math.radians(1)
+"""rad: the rudder must move over at least this range in the trials."""
+MIN_YAW_RATE = 0.01
+"""Nondimensional r' = r L / U the trials must exceed (99th percentile of |r'|) to count as
+turning to a side."""
+
+
+def check_identifiable(problem: RegressionProblem) -> list[str]:
+    """Refuse a problem whose trials cannot determine the coefficients; return its warnings.
+
+    Refused: a rudder that never moves (less than :data:`MIN_RUDDER_SPAN`), a ship that never
+    turns (|r'| below :data:`MIN_YAW_RATE`), or an equation whose matrix is rank-deficient or
+    worse conditioned than :data:`MAX_CONDITION` (:meth:`RegressionProblem.weak_columns`).
+    Warned (returned): trials turning to one side only.
+
+    Raises
+    ------
+    InputError
+        Naming the coefficients that no trial excites and what the trials lack.
+    """
+    delta = _variable(problem, 3)
+    yaw = _variable(problem, 2)
+    span = float(np.ptp(delta))
+    port, starboard = np.percentile(yaw, 1) < -MIN_YAW_RATE, np.percentile(yaw, 99) > MIN_YAW_RATE
+    reasons = []
+    if span < MIN_RUDDER_SPAN:
+        reasons.append(
+            f"the rudder never moves (delta spans {math.degrees(span):.2g} deg): "
+            f"{_names_with(3)} cannot be identified"
+        )
+    if not (port or starboard):
+        reasons.append(
+            f"the ship never turns (|r'| stays below {MIN_YAW_RATE:g}): "
+            f"{_names_with(1, 2)} cannot be identified"
+        )
+    sided = (
+        [] if port == starboard else [f"no trial turns to {'port' if starboard else 'starboard'}"]
+    )
+    if not reasons:
+        for equation in EQUATIONS:
+            weak = problem.weak_columns(equation)
+            if weak:
+                condition = problem.condition_number(equation)
+                reasons.append(
+                    f"the {equation} equation is rank-deficient or nearly (condition number "
+                    f"{condition:.3g} > {MAX_CONDITION:.0e}): the trials do not separate "
+                    f"{', '.join(weak)}"
+                )
+    if reasons:
+        raise InputError(
+            "cannot identify the coefficients: "
+            + "; ".join(reasons + sided)
+            + ". Add trials that excite them: zig-zags and turns to both sides, several "
+            "rudder angles, long enough to settle"
+        )
+    return [f"{side}: the terms even in v', r' and delta rest on one side only" for side in sided]
+
+
+def _variable(problem: RegressionProblem, position: int) -> NDArray[np.float64]:
+    """The stacked values of u', v', r' or delta (``position`` 0-3), from the Y matrix."""
+    powers = tuple(int(k == position) for k in range(4))
+    column = next(j for j, term in enumerate(terms_of("Y")) if term.powers == powers)
+    return problem.features["Y"][:, column]
+
+
+def _names_with(*positions: int) -> str:
+    """The coefficients whose monomials contain one of the variables at ``positions``."""
+    return ", ".join(
+        term.name
+        for eq in EQUATIONS
+        for term in terms_of(eq)
+        if any(term.powers[k] for k in positions)
+    )

@@ -10,7 +10,10 @@ The JSON file written by :meth:`IdentifiedCoefficients.write_json` has the membe
   intercept and the solver's facts (fit time, iterations, objective, ...); after an
   output-error refinement also ``refinement`` and ``uncertainty`` (standard errors, the
   correlation matrix, bootstrap intervals, the names flagged undetermined), which
-  :meth:`IdentifiedCoefficients.to_frame` and the tables show.
+  :meth:`IdentifiedCoefficients.to_frame` and the tables show; after ``shipid identify`` also
+  ``regression_uncertainty`` (least-squares standard errors of the regression fit),
+* ``flags``: name -> graded flag of its relative standard error (the larger of the
+  regression's and the refinement's): ``"above 50 %"`` or ``"above 100 %"``.
 
 Relative errors are ``100 (identified - reference) / |reference|`` per cent; the paper's
 Tables III-V print values in units of 1e-5, as :meth:`IdentifiedCoefficients.to_markdown` does.
@@ -21,7 +24,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +35,9 @@ from shipid.errors import InputError
 from shipid.files import atomic_output
 from shipid.ship import read_coefficient_document
 from shipid.terms import COEFFICIENT_NAMES, EQUATIONS, TERMS
+
+FLAG_LEVELS_PCT: tuple[float, ...] = (50.0, 100.0)
+"""Relative standard errors (per cent) above which a coefficient is flagged, graded."""
 
 TABLE_UNIT = 1e-5
 """Values in the Markdown tables are in units of 1e-5, as in the paper."""
@@ -95,7 +101,43 @@ class IdentifiedCoefficients:
             frame["std_error"] = pd.Series(uncertainty["standard_error"], dtype=float)
             frame["rel_std_error_pct"] = pd.Series(uncertainty["relative_error_pct"], dtype=float)
             frame["undetermined"] = frame.index.isin(uncertainty["undetermined"])
+        regression = self.diagnostics.get("regression_uncertainty")
+        if regression:
+            frame["regression_std_error"] = pd.Series(regression["standard_error"], dtype=float)
+            frame["regression_rel_std_error_pct"] = pd.Series(
+                regression["relative_error_pct"], dtype=float
+            )
         return frame
+
+    def with_regression_errors(
+        self, standard_errors: Mapping[str, float]
+    ) -> IdentifiedCoefficients:
+        """A copy with the regression's standard errors (name -> nondimensional) attached as
+        ``diagnostics["regression_uncertainty"]``, and the graded ``flags`` updated."""
+        relative = {
+            name: 100 * error / abs(self.values[name]) if self.values[name] else math.inf
+            for name, error in standard_errors.items()
+        }
+        regression = {"standard_error": dict(standard_errors), "relative_error_pct": relative}
+        return replace(self, diagnostics={**self.diagnostics, "regression_uncertainty": regression})
+
+    def flags(self) -> dict[str, str]:
+        """Name -> ``"above 50 %"`` / ``"above 100 %"`` for every coefficient whose relative
+        standard error (the larger of the regression's and the refinement's) exceeds a level
+        of :data:`FLAG_LEVELS_PCT`; coefficients without a standard error are not flagged."""
+        sources = [
+            self.diagnostics.get(key, {}).get("relative_error_pct", {})
+            for key in ("regression_uncertainty", "uncertainty")
+        ]
+        flagged = {}
+        for name in COEFFICIENT_NAMES:
+            known = [float(source[name]) for source in sources if source.get(name) is not None]
+            if not known:
+                continue
+            exceeded = [level for level in FLAG_LEVELS_PCT if max(known) > level]
+            if exceeded:
+                flagged[name] = f"above {max(exceeded):g} %"
+        return flagged
 
     def summary(self) -> dict[str, Any]:
         """``median_error_pct`` and ``worst_error_pct`` (absolute relative errors), the
@@ -163,6 +205,7 @@ class IdentifiedCoefficients:
             "settings": dict(self.settings),
             "diagnostics": dict(self.diagnostics),
             "summary": self.summary(),
+            "flags": self.flags(),
         }
         return json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n"
 
