@@ -37,9 +37,12 @@ def _staged(path: Path) -> Iterator[str]:
     """A temporary file beside ``path`` (same extension), removed if still there at the end."""
     if not path.parent.is_dir():
         raise InputError(f"output folder {str(path.parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(
-        dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}"
-    )
+    try:
+        fd, tmp = tempfile.mkstemp(
+            dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}"
+        )
+    except OSError as err:
+        raise InputError(f"{path}: cannot be written ({err.strerror})") from None
     os.close(fd)
     try:
         yield tmp
@@ -97,8 +100,12 @@ def check_output_paths(outputs: dict[str, tuple[Path | None, tuple[str, ...]]]) 
         folder = path.parent
         if not folder.is_dir():
             raise InputError(f"{flag} {path}: output folder {str(folder)!r} does not exist")
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise InputError(f"{flag} {path}: output folder {str(folder)!r} is not writable")
+        try:
+            tempfile.TemporaryFile(dir=folder).close()  # the only sure test, also for root
+        except OSError as err:
+            raise InputError(
+                f"{flag} {path}: cannot write in folder {str(folder)!r} ({err.strerror})"
+            ) from None
         if path.is_dir():
             raise InputError(f"{flag} {path}: is a folder, not a file name")
         if path.exists() and not os.access(path, os.W_OK):

@@ -102,35 +102,35 @@ def _check_heading(data: NDArray[np.float64], source: str) -> None:
     turned = 0.5 * (r[1:] + r[:-1]) * np.diff(t)
     change, integral = np.cumsum(steps), np.cumsum(turned)
     largest_change, largest_integral = np.max(np.abs(change)), np.max(np.abs(integral))
-    if max(largest_change, largest_integral) >= MIN_TURN:
-        power = float(integral @ integral)
-        ratio = float(change @ integral) / power if power > 0 else math.inf
-        low, high = RATIO_RANGE
-        evidence = (
-            f"largest heading change {largest_change:.4g}, largest integral of r "
-            f"{largest_integral:.4g}, in the file's units"
+    turning = max(largest_change, largest_integral) >= MIN_TURN  # else too little to compare
+    power = float(integral @ integral)
+    ratio = float(change @ integral) / power if power > 0 else math.inf
+    low, high = RATIO_RANGE if turning else (-math.inf, math.inf)
+    evidence = (
+        f"largest heading change {largest_change:.4g}, largest integral of r "
+        f"{largest_integral:.4g}, in the file's units"
+    )
+    if turning and low * _DEG <= ratio <= high * _DEG:
+        raise InputError(
+            f"{source}: column 'psi' looks like degrees: dpsi/dt is {ratio:.3g} x r "
+            f"({evidence}); trials carry radians"
         )
-        if low * _DEG <= ratio <= high * _DEG:
-            raise InputError(
-                f"{source}: column 'psi' looks like degrees: dpsi/dt is {ratio:.3g} x r "
-                f"({evidence}); trials carry radians"
-            )
-        if low / _DEG <= ratio <= high / _DEG:
-            raise InputError(
-                f"{source}: column 'r' looks like deg/s: r is {1 / ratio:.3g} x dpsi/dt "
-                f"({evidence}); trials carry rad/s"
-            )
-        if not low <= ratio <= high and min(largest_change, largest_integral) >= MIN_TURN:
-            raise InputError(
-                f"{source}: columns 'psi' and 'r' disagree: dpsi/dt is {ratio:.3g} x r "
-                f"({evidence}); dpsi/dt must equal r"
-            )
+    if turning and low / _DEG <= ratio <= high / _DEG:
+        raise InputError(
+            f"{source}: column 'r' looks like deg/s: r is {1 / ratio:.3g} x dpsi/dt "
+            f"({evidence}); trials carry rad/s"
+        )
     misfit = np.abs(steps - turned)
     if misfit.size and misfit.max() > MAX_JUMP:
         row = int(np.argmax(misfit)) + 1
         raise InputError(
             f"{source}: column 'psi' jumps by {math.degrees(steps[row - 1]):.4g} deg at row "
             f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg"
+        )
+    if not low <= ratio <= high and min(largest_change, largest_integral) >= MIN_TURN:
+        raise InputError(
+            f"{source}: columns 'psi' and 'r' disagree: dpsi/dt is {ratio:.3g} x r "
+            f"({evidence}); dpsi/dt must equal r"
         )
 
 

@@ -19,6 +19,7 @@ CSV files carry exactly these column names as their header; Parquet files the sa
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,6 +87,34 @@ class Trial:
             raise InputError(f"{source}: non-numeric values ({err})") from None
         check_trial_data(data, source)
         return cls(data, name=name)
+
+    def resample(self, rate: float) -> Trial:
+        """The trial sampled uniformly at ``rate`` Hz from its first time stamp to its last.
+
+        Every column is interpolated linearly in time (the heading unwrapped first, so it stays
+        unwrapped), except the commanded rudder ``delta_c``, which is held from the latest
+        sample (a command is piecewise constant).  Downsampling does not low-pass filter:
+        it keeps the samples' values, noise included.
+
+        Raises
+        ------
+        InputError
+            If ``rate`` is not a positive number or gives fewer than two samples.
+        """
+        if not (math.isfinite(rate) and rate > 0):
+            raise InputError(f"resampling rate must be a positive number of Hz, got {rate!r}")
+        t = self.t
+        times = t[0] + np.arange(math.floor((t[-1] - t[0]) * rate + 1e-9) + 1) / rate
+        if len(times) < 2:
+            raise InputError(
+                f"trial {self.name!r}: {t[-1] - t[0]:g} s at {rate:g} Hz gives fewer than two "
+                "samples"
+            )
+        columns = {c: np.interp(times, t, getattr(self, c)) for c in COLUMNS}
+        columns["psi"] = np.interp(times, t, np.unwrap(self.psi))
+        held = np.searchsorted(t, times, side="right") - 1
+        columns["delta_c"] = self.delta_c[held]
+        return Trial.from_columns(columns, name=self.name, source=f"trial {self.name!r}")
 
     def to_dataframe(self) -> pd.DataFrame:
         """The trial as a DataFrame with columns :data:`COLUMNS`."""

@@ -6,6 +6,7 @@ input ends with a message on stderr and exit code 2, and no output file is writt
 
 from shipid.cli import identify as _identify  # noqa: F401
 from shipid.cli import reproduce as _reproduce  # noqa: F401  (registers its commands)
+from shipid.cli import resample as _resample  # noqa: F401
 from shipid.cli import simulate as _simulate  # noqa: F401
 from shipid.cli import study as _study  # noqa: F401
 from shipid.cli._app import app
