@@ -280,7 +280,7 @@ def metrics_command(
     for key, value in result.items():
         if key in _SHOWN:
             label, unit = _SHOWN[key]
-            table.add_row(label, _with_unit(value, unit, loaded.L, reasons.get(key)))
+            table.add_row(label, _with_unit(value, unit, loaded.L))
     for criterion in result["criteria"]:  # type: ignore[attr-defined]
         value, limit, unit = criterion["value"], criterion["limit"], criterion["unit"]
         verdict = {True: "pass", False: "FAIL", None: "not judged"}[criterion["passed"]]
@@ -290,6 +290,8 @@ def metrics_command(
             f"{verdict}",
         )
     console.print(table)
+    for key, reason in reasons.items():
+        console.print(f"{_SHOWN[key][0]} ({_SHOWN[key][1]}): not reached: {reason}")
 
 
 _SHOWN: dict[str, tuple[str, str]] = {
@@ -314,10 +316,10 @@ _SHOWN: dict[str, tuple[str, str]] = {
 """Metric key -> (label, display unit) of the ``metrics`` table."""
 
 
-def _with_unit(value: object, unit: str, length: float, reason: str | None = None) -> str:
+def _with_unit(value: object, unit: str, length: float) -> str:
     """A metric for display: rounded, with its unit, lengths also in multiples of L."""
     if value is None:
-        return "not reached" + (f" ({reason})" if reason else "")
+        return "not reached"
     if not isinstance(value, float | int) or isinstance(value, bool):
         return str(value)
     if unit == "%":

@@ -1,0 +1,107 @@
+"""Undefined metrics are not numbers, identifiability is told before fitting, standard errors
+are flagged, outputs are written all together or not at all, and trials can be resampled."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from identification_fixtures import mariner, training_problem, training_trials
+from shipid import Turning, simulate
+from shipid.cli import app
+from shipid.errors import InputError
+from shipid.files import atomic_outputs, check_output_paths
+from shipid.identification import build_problem, fit_problem
+from shipid.identification.regression import check_identifiable
+from shipid.metrics import trial_metrics, turning_metrics
+from shipid.trial import COLUMNS, Trial
+
+
+def test_a_turn_on_the_wrong_side_of_its_track_has_no_diameter_and_no_verdict():
+    turn = training_trials()[0]
+    data = turn.data.copy()
+    data[:, COLUMNS.index("y")] *= -1  # the track mirrored: transfer against the heading
+    m = turning_metrics(Trial(data, name="mirrored"))
+    assert m.tactical_diameter_m is None and m.transfer_m is None
+    assert "not positive: not a turning circle" in m.reasons["tactical_diameter_m"]
+    result = trial_metrics(Trial(data, name="mirrored"), mariner().L)
+    verdicts = {c["name"]: c["passed"] for c in result["criteria"]}
+    assert verdicts["tactical_diameter"] is None
+
+
+def test_a_turn_that_never_reaches_180_deg_says_why(tmp_path):
+    short = simulate(mariner(), Turning(math.radians(35)), duration=60)
+    m = turning_metrics(short)
+    assert m.tactical_diameter_m is None
+    assert m.reasons["tactical_diameter_m"].startswith("the heading change never reaches 180 deg")
+    short.write(tmp_path / "short.csv")
+    shown = CliRunner().invoke(app, ["metrics", str(tmp_path / "short.csv")]).stdout
+    assert "tactical diameter (m): not reached: the heading change never reaches 180 deg" in shown
+    assert "<= 804.7 m (5.00 L): not judged" in shown
+
+
+def test_metrics_show_units_and_lengths_rounded(tmp_path):
+    training_trials()[0].write(tmp_path / "turn.csv")
+    shown = CliRunner().invoke(app, ["metrics", str(tmp_path / "turn.csv")]).stdout
+    frame = trial_metrics(training_trials()[0], mariner().L)
+    diameter = frame["tactical_diameter_m"]
+    assert f"{diameter:.1f} m ({diameter / mariner().L:.2f} L)" in shown
+    assert f"{100 * frame['speed_loss']:.1f} %" in shown and " m/s" in shown
+
+
+def test_one_sided_and_unexcited_problems():
+    turn = training_trials()[0]
+    with pytest.raises(InputError, match="the trials do not separate") as caught:
+        check_identifiable(build_problem([turn], mariner()))
+    assert "no trial turns to port" in str(caught.value)
+    assert check_identifiable(training_problem()) == []  # zig-zags go both ways
+
+
+def test_regression_standard_errors_match_the_textbook_formula():
+    problem = training_problem()
+    result = fit_problem(problem, mariner(), "ols")
+    for equation in "XYN":
+        a, b = problem.features[equation], problem.targets[equation]
+        names = problem.column_names[equation]
+        c = np.array([result.values[n] for n in names])
+        sigma2 = np.sum((b - a @ c) ** 2) / (len(b) - len(names))
+        expected = np.sqrt(sigma2 * np.diag(np.linalg.inv(a.T @ a)))
+        errors = problem.standard_errors(equation, result.values)
+        assert np.allclose([errors[n] for n in names], expected, rtol=1e-6)
+
+
+def test_flags_are_graded_and_reach_the_json():
+    result = fit_problem(training_problem(), mariner(), "ols")
+    errors = {name: 0.0 for name in result.values}
+    errors |= {"Yv": 0.6 * abs(result.values["Yv"]), "Nr": 2 * abs(result.values["Nr"])}
+    flagged = result.with_regression_errors(errors)
+    assert flagged.flags() == {"Yv": "above 50 %", "Nr": "above 100 %"}
+    assert '"Nr": "above 100 %"' in flagged.to_json()
+    assert "regression_rel_std_error_pct" in flagged.to_frame()
+
+
+def test_outputs_are_written_all_together_or_not_at_all(tmp_path):
+    first, second = tmp_path / "a.csv", tmp_path / "b.png"
+    first.write_text("old")
+    with pytest.raises(RuntimeError), atomic_outputs(first, second) as (a, _):
+        Path(a).write_text("new")
+        raise RuntimeError("the second writer fails")
+    assert first.read_text() == "old" and not second.exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+    (tmp_path / "x").mkdir()
+    with pytest.raises(InputError, match=r"--plot .*: the same file as --out"):
+        check_output_paths({"--out": (first, ()), "--plot": (tmp_path / "x/../a.csv", ())})
+
+
+def test_resample_interpolates_and_holds_the_command():
+    zigzag = training_trials()[1]  # 2 Hz
+    half = zigzag.resample(1.0)
+    assert len(half) == 300 and np.allclose(np.diff(half.t), 1.0)
+    assert np.array_equal(half.psi, zigzag.psi[::2]) and np.array_equal(half.t, zigzag.t[::2])
+    quarter = zigzag.resample(4.0)
+    assert np.allclose(quarter.psi[1::2], 0.5 * (zigzag.psi[:-1] + zigzag.psi[1:]))
+    assert set(np.unique(quarter.delta_c)) <= set(np.unique(zigzag.delta_c))
+    with pytest.raises(InputError, match="positive number of Hz"):
+        zigzag.resample(0)
