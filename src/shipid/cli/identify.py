@@ -24,6 +24,7 @@ from shipid.identification import (
     refinement_basis,
     search_hyperparameters,
 )
+from shipid.identification.estimators import check_non_negative, check_positive
 from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
 from shipid.identification.regression import check_identifiable
 from shipid.ship import load_ship
@@ -43,7 +44,9 @@ MAX_SAMPLES = 200_000
 @app.command("identify")
 @reports_input_errors
 def identify_command(
-    trial_files: Annotated[list[Path], typer.Argument(help="Trial files (.csv or .parquet).")],
+    trial_files: Annotated[
+        list[Path], typer.Argument(help="Trial files (.csv or .parquet).", metavar="TRIAL")
+    ],
     ship: Annotated[
         str,
         typer.Option(
@@ -106,6 +109,8 @@ def identify_command(
     and flags every coefficient whose standard error exceeds 50 % or 100 % of its value.
     """
     method_name, derivative_name = method.value, derivative.value
+    check_positive(C, "--C")
+    check_non_negative(epsilon, "--epsilon")
     check_settings(method_name, C, epsilon)
     chosen_remedy = parse_remedy(remedy)
     if search and chosen_remedy is not None:
@@ -185,7 +190,8 @@ def identify_command(
 def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None) -> None:
     summary = result.summary()
     grid = Table(
-        title=f"{result.method}, {result.settings['derivative']}: "
+        title=f"{result.method}, {str(result.settings['derivative']).partition('(')[0]} "
+        "derivatives: "
         f"errors against {result.ship or 'no reference'}"
     )
     for column in (

@@ -234,8 +234,11 @@ def simulate_command(
 
 def _refuse_ignored(kind: ManoeuvreKind, **given: object) -> None:
     """Refuse a flag that the manoeuvre ``kind`` would ignore."""
-    applies = {"heading": ManoeuvreKind.zigzag, "hold": ManoeuvreKind.prbs}
-    applies["sequence"] = ManoeuvreKind.sequence
+    applies = {
+        "heading": ManoeuvreKind.zigzag,
+        "hold": ManoeuvreKind.prbs,
+        "sequence": ManoeuvreKind.sequence,
+    }
     for name, value in given.items():
         if value is not None and kind is not applies[name]:
             raise InputError(
