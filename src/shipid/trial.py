@@ -21,6 +21,7 @@ last when present); Parquet files the same columns.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +32,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.files import atomic_output
+from shipid.plausibility import check_angle_channels
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -101,6 +103,34 @@ class Trial:
         check_trial_data(data, source, names)
         k = len(COLUMNS)
         return cls(data[:, :k], name=name, n=data[:, k] if len(names) > k else None)
+
+    def resample(self, rate: float) -> Trial:
+        """The trial sampled uniformly at ``rate`` Hz from its first time stamp to its last.
+
+        Every column is interpolated linearly in time (the heading unwrapped first, so it stays
+        unwrapped), except the commanded rudder ``delta_c``, which is held from the latest
+        sample (a command is piecewise constant).  Downsampling does not low-pass filter:
+        it keeps the samples' values, noise included.
+
+        Raises
+        ------
+        InputError
+            If ``rate`` is not a positive number or gives fewer than two samples.
+        """
+        if not (math.isfinite(rate) and rate > 0):
+            raise InputError(f"resampling rate must be a positive number of Hz, got {rate!r}")
+        t = self.t
+        times = t[0] + np.arange(math.floor((t[-1] - t[0]) * rate + 1e-9) + 1) / rate
+        if len(times) < 2:
+            raise InputError(
+                f"trial {self.name!r}: {t[-1] - t[0]:g} s at {rate:g} Hz gives fewer than two "
+                "samples"
+            )
+        columns = {c: np.interp(times, t, getattr(self, c)) for c in COLUMNS}
+        columns["psi"] = np.interp(times, t, np.unwrap(self.psi))
+        held = np.searchsorted(t, times, side="right") - 1
+        columns["delta_c"] = self.delta_c[held]
+        return Trial.from_columns(columns, name=self.name, source=f"trial {self.name!r}")
 
     def to_dataframe(self) -> pd.DataFrame:
         """The trial as a DataFrame with columns :data:`COLUMNS` (and ``n`` if present)."""
@@ -187,7 +217,8 @@ def check_trial_data(
     ------
     InputError
         On NaN or infinite values (naming ``source``, the column, the count and the first
-        bad row), fewer than two samples, or time not strictly increasing (naming the row).
+        bad row), fewer than two samples, time not strictly increasing (naming the row), or
+        implausible angle channels (:func:`shipid.plausibility.check_angle_channels`).
     """
     for j, column in enumerate(columns):
         bad = np.flatnonzero(~np.isfinite(data[:, j]))
@@ -202,3 +233,4 @@ def check_trial_data(
     if np.any(steps <= 0):
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise InputError(f"{source}: column 't' is not strictly increasing at row {row}")
+    check_angle_channels(data, source)

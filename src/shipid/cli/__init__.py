@@ -8,6 +8,7 @@ from shipid.cli import casestudy as _casestudy  # noqa: F401
 from shipid.cli import identify as _identify  # noqa: F401
 from shipid.cli import import_ as _import  # noqa: F401
 from shipid.cli import reproduce as _reproduce  # noqa: F401  (registers its commands)
+from shipid.cli import resample as _resample  # noqa: F401
 from shipid.cli import simulate as _simulate  # noqa: F401
 from shipid.cli import study as _study  # noqa: F401
 from shipid.cli._app import app

@@ -1,13 +1,19 @@
-"""The Typer application and the error handling every command shares."""
+"""The Typer application and the error handling every command shares.
+
+Output is plain text: console markup is off (a user's ``[...]`` in a path or value is printed
+verbatim) and messages are not wrapped mid-sentence when the output is not a terminal.
+"""
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import ParamSpec, TypeVar
 
 import typer
 from rich.console import Console
+from rich.progress import Progress
 
 from shipid.errors import InputError
 
@@ -17,23 +23,71 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,
+    rich_markup_mode=None,
 )
-console = Console()
-error_console = Console(stderr=True)
+console = Console(markup=False, highlight=False, soft_wrap=True)
+error_console = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
 
 P = ParamSpec("P")
 R = TypeVar("R")
 
 
+def warn(message: str) -> None:
+    """Print ``warning: message`` on stderr (for a flag that is ignored or a doubtful input)."""
+    error_console.print(f"warning: {message}")
+
+
+@contextmanager
+def progress(description: str) -> Iterator[Callable[[int, int], None]]:
+    """A callback ``report(done, total)`` shown on stderr while the block runs.
+
+    A transient bar on a terminal; otherwise a line ``description: done/total`` at each tenth
+    of the work, so that logs show it too.
+    """
+    if error_console.is_terminal:
+        with Progress(console=error_console, transient=True) as bar:
+            task = bar.add_task(description, total=None)
+            yield lambda done, total: bar.update(task, completed=done, total=total)
+        return
+    shown = [-1]
+
+    def report(done: int, total: int) -> None:
+        tenth = 10 * done // max(total, 1)
+        if tenth > shown[0]:
+            shown[0] = tenth
+            error_console.print(f"{description}: {done}/{total}")
+
+    yield report
+
+
+@contextmanager
+def stages(first: str) -> Iterator[Callable[[str], None]]:
+    """A callback ``stage(message)`` shown on stderr: a spinner on a terminal, else one line
+    per stage."""
+    if error_console.is_terminal:
+        with error_console.status(first) as status:
+            yield lambda message: status.update(message)
+        return
+    error_console.print(first)
+    yield lambda message: error_console.print(message)
+
+
 def reports_input_errors(command: Callable[P, R]) -> Callable[P, R]:
-    """Turn an :class:`InputError` into ``error: ...`` on stderr and exit code 2."""
+    """Turn bad user input into ``error: ...`` on stderr and exit code 2, without a traceback.
+
+    Bad input is an :class:`InputError`, any other ``ValueError`` raised on the user's values,
+    or an ``OSError`` on the user's files (a folder not writable, a disk full).
+    """
 
     @functools.wraps(command)
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         try:
             return command(*args, **kwargs)
-        except InputError as err:
-            error_console.print(f"[bold red]error:[/] {err}", highlight=False)
-            raise typer.Exit(code=2) from None
+        except (InputError, ValueError) as err:
+            error_console.print(f"error: {err}", style="bold red")
+        except OSError as err:
+            where = f"{err.filename}: " if err.filename else ""
+            error_console.print(f"error: {where}{err.strerror or err}", style="bold red")
+        raise typer.Exit(code=2)
 
     return wrapper

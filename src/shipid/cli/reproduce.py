@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from shipid.cli._app import app, console, reports_input_errors
+from shipid.cli._app import app, console, reports_input_errors, stages
 
 
 @app.command("reproduce")
@@ -25,8 +25,6 @@ def reproduce_command(
     from shipid import reproduce as job
 
     settings = job.PAPER if study else replace(job.PAPER, study_seeds=0)
-    with console.status("starting") as status:
-        folder = job.reproduce(
-            out, force=force, progress=lambda message: status.update(message), settings=settings
-        )
+    with stages("starting") as stage:
+        folder = job.reproduce(out, force=force, progress=stage, settings=settings)
     console.print(f"results written to {folder}/")
