@@ -68,7 +68,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.model import ABKOWITZ_40, Model, model_from_spec
-from shipid.terms import ADDED_MASS_NAMES, COEFFICIENT_NAMES
+from shipid.terms import ADDED_MASS_NAMES
 
 MASS_TOLERANCE = 1e-3
 """Largest relative difference allowed between ``mass`` and rho times the displacement."""
@@ -524,18 +524,21 @@ def _find_duplicate_key(text: str) -> str | None:
     return None
 
 
-def load_coefficients(path: str | Path, partial: bool = False) -> dict[str, float]:
+def load_coefficients(
+    path: str | Path, partial: bool = False, model: Model | None = None
+) -> dict[str, float]:
     """Read hydrodynamic coefficients from a JSON file with a member ``coefficients``.
 
-    The member maps coefficient names (:data:`~shipid.terms.COEFFICIENT_NAMES`) to
-    nondimensional values.  It must hold all 40 unless ``partial``; then the names it leaves
-    out keep the ship's values when applied with :meth:`Ship.with_coefficients`.
+    The member maps the coefficient names of ``model`` (default: the file's own member
+    ``model``, else ``abkowitz-40``) to nondimensional values.  It must hold all of them unless
+    ``partial``; then the names it leaves out keep the ship's values when applied with
+    :meth:`Ship.with_coefficients`.
     """
-    return read_coefficient_document(path, partial)[1]
+    return read_coefficient_document(path, partial, model)[1]
 
 
 def read_coefficient_document(
-    path: str | Path, partial: bool = False
+    path: str | Path, partial: bool = False, model: Model | None = None
 ) -> tuple[dict[str, Any], dict[str, float]]:
     """The whole JSON document of a coefficient file, and its validated ``coefficients``.
 
@@ -543,7 +546,8 @@ def read_coefficient_document(
     ------
     InputError
         If the file is missing or not JSON, lacks the member, lacks a name (unless
-        ``partial``), or holds an unknown name or a value that is not a finite number.
+        ``partial``), holds an unknown name or a value that is not a finite number, or was
+        written for another model than ``model``.
     """
     path = Path(path)
     if not path.is_file():
@@ -555,14 +559,28 @@ def read_coefficient_document(
     members = document.get("coefficients") if isinstance(document, dict) else None
     if not isinstance(members, dict):
         raise InputError(f"{path}: needs a member 'coefficients' mapping names to values")
-    unknown = sorted(set(members) - set(COEFFICIENT_NAMES))
+    names = _file_model(document, path, model).coefficient_names
+    unknown = sorted(set(members) - set(names))
     if unknown:
         raise InputError(f"{path}: unknown coefficient name(s) {', '.join(unknown)}")
     values = {name: _finite_number(v, f"{path}: coefficient {name}") for name, v in members.items()}
-    missing = [name for name in COEFFICIENT_NAMES if name not in members]
+    missing = [name for name in names if name not in members]
     if missing and not partial:
         raise InputError(
             f"{path}: coefficient(s) missing: {', '.join(missing)}; give all "
-            f"{len(COEFFICIENT_NAMES)} (or, in simulate, --partial to keep the ship's values)"
+            f"{len(names)} (or, in simulate, --partial to keep the ship's values)"
         )
     return document, values
+
+
+def _file_model(document: dict[str, Any], path: Path, model: Model | None) -> Model:
+    """The model a coefficient file is for: its own member ``model``, checked against
+    ``model`` when both are known."""
+    if "model" not in document:
+        return model or ABKOWITZ_40
+    own = model_from_spec(document["model"], str(path))
+    if model is not None and own.coefficient_names != model.coefficient_names:
+        raise InputError(
+            f"{path}: written for model {own.describe()}, not the ship's {model.describe()}"
+        )
+    return own

@@ -292,7 +292,8 @@ def _simulate_batch(
     n_samples = math.floor(duration * rate - 1e-9) + 1
     interval = 1.0 / rate
     stride = max(1, math.ceil(interval / max_step - 1e-9))
-    enc = _encode(manoeuvres, _starboard_signs(ship, sets))
+    sided = any(not isinstance(m, RudderSequence) for m in manoeuvres)
+    enc = _encode(manoeuvres, _starboard_signs(ship, sets) if sided else np.ones(len(sets)))
     out = np.empty((size, n_samples, _N_OUTPUT))
     sens = np.empty((size, n_samples, N_STATES, n_columns))
     initial = np.array(np.broadcast_to(starts, (size, N_STATES)), order="C")

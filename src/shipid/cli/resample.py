@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from shipid.cli._app import app, console, reports_input_errors
-from shipid.cli.simulate import TRIAL_SUFFIXES
 from shipid.errors import InputError
-from shipid.files import check_output_paths
-from shipid.trial import Trial
+
+if TYPE_CHECKING:
+    pass
 
 
 @app.command("resample")
@@ -23,6 +23,10 @@ def resample_command(
 ) -> None:
     """Resample a trial uniformly: columns interpolated linearly in time (heading unwrapped),
     the commanded rudder delta_c held; no low-pass filter."""
+    from shipid.cli.simulate import TRIAL_SUFFIXES
+    from shipid.files import check_output_paths
+    from shipid.trial import Trial
+
     check_output_paths({"--out": (out, TRIAL_SUFFIXES)})
     if out.resolve() == trial_file.resolve():
         raise InputError(f"--out {out}: the same file as the input; give another file")

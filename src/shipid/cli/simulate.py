@@ -48,13 +48,12 @@ def load_ship_with(ship: str, coefficients: Path | None, partial: bool = False) 
     With ``partial``, names the file lacks keep the ship's values (and stderr says which).
     """
     from shipid.ship import load_coefficients, load_ship
-    from shipid.terms import COEFFICIENT_NAMES
 
     loaded = load_ship(ship)
     if coefficients is None:
         return loaded
-    values = load_coefficients(coefficients, partial=partial)
-    kept = [name for name in COEFFICIENT_NAMES if name not in values]
+    values = load_coefficients(coefficients, partial=partial, model=loaded.model)
+    kept = [name for name in loaded.model.coefficient_names if name not in values]
     if kept:
         warn(f"--partial: {coefficients} lacks {', '.join(kept)}; kept the ship's values")
     return loaded.with_coefficients(values)

@@ -55,7 +55,6 @@ from shipid.identification.rudder import reconstruct_rudder
 from shipid.manoeuvres import RudderSequence
 from shipid.ship import Ship
 from shipid.simulate import initial_state, simulate, simulate_sensitivities
-from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
 
 CHANNELS: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r")
@@ -111,6 +110,8 @@ class OutputErrorFit:
         Residual evaluations of the optimiser.
     status : str
         The optimiser's message.
+    names : tuple of str
+        The coefficient names (the ship's model), in vector order.
     """
 
     coefficients: NDArray[np.float64]
@@ -121,6 +122,7 @@ class OutputErrorFit:
     cost: float
     n_evaluations: int
     status: str
+    names: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -194,12 +196,17 @@ def make_segments(trial: Trial, index: int, ship: Ship, segment: float) -> list[
 
 
 def _actuator_angles(trial: Trial, ship: Ship, rudder: RudderSequence) -> NDArray[np.float64]:
-    """The rudder angle of the reconstructed input at every sample, shape (n,) rad."""
+    """The rudder angle of the reconstructed input at every sample, shape (n,) rad.
+
+    The actuator does not depend on the hull, so the replay runs without hydrodynamic forces
+    (all coefficients zero): it needs none of the ship's, which may be unknown.
+    """
     replay = simulate(
         ship,
         rudder,
         duration=len(trial) * trial.sample_interval,
         rate=1.0 / trial.sample_interval,
+        coefficients=np.zeros(ship.model.n_coefficients),
         initial=initial_state(trial, ship, 0),
     )
     assert isinstance(replay, Trial)
@@ -510,7 +517,8 @@ def fit_output_error(
             found = _solve(residuals, objective, theta0, scale, max_evaluations)
     except _Diverged as error:
         moved = objective.split(current[0])[0]
-        raise InputError(f"{error}; {_most_changed(start, moved)}") from None
+        names = problem.ship.model.coefficient_names
+        raise InputError(f"{error}; {_most_changed(start, moved, names)}") from None
     coefficients, states = objective.split(found.x)
     return OutputErrorFit(
         coefficients=np.array(coefficients),
@@ -521,6 +529,7 @@ def fit_output_error(
         cost=float(found.cost),
         n_evaluations=int(found.nfev),
         status=str(found.message),
+        names=problem.ship.model.coefficient_names,
     )
 
 
@@ -554,10 +563,12 @@ def _solve(
     )
 
 
-def _most_changed(start: NDArray[np.float64], moved: NDArray[np.float64], count: int = 3) -> str:
+def _most_changed(
+    start: NDArray[np.float64], moved: NDArray[np.float64], names: Sequence[str], count: int = 3
+) -> str:
     change = np.abs(moved - start) / np.maximum(np.abs(start), _COEFFICIENT_FLOOR)
     order = np.argsort(-change, kind="stable")[:count]
-    listed = ", ".join(f"{COEFFICIENT_NAMES[i]} ({100 * change[i]:.3g} %)" for i in order)
+    listed = ", ".join(f"{names[i]} ({100 * change[i]:.3g} %)" for i in order)
     return f"coefficients most changed from the start: {listed}"
 
 
@@ -678,7 +689,7 @@ def _decide(
     }
     diagnostics = {**start.diagnostics, "refinement": info}
     if accepted:
-        values = dict(zip(COEFFICIENT_NAMES, map(float, fit.coefficients), strict=True))
+        values = dict(zip(fit.names, map(float, fit.coefficients), strict=True))
         settings = {**start.settings, "start_method": start.method, "segment_s": segment}
         result = replace(
             start,

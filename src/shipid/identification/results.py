@@ -134,7 +134,7 @@ class IdentifiedCoefficients:
             for key in ("regression_uncertainty", "uncertainty")
         ]
         flagged = {}
-        for name in COEFFICIENT_NAMES:
+        for name in self.model.coefficient_names:
             known = [float(source[name]) for source in sources if source.get(name) is not None]
             if not known:
                 continue

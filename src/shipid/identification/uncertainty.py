@@ -29,8 +29,8 @@ from threadpoolctl import threadpool_limits
 from shipid.errors import InputError
 from shipid.identification.refine import OutputErrorFit, OutputErrorProblem, fit_output_error
 from shipid.identification.results import IdentifiedCoefficients
+from shipid.model import ABKOWITZ_40
 from shipid.ship import Ship
-from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import Trial
 
 UNDETERMINED_PCT = 100.0
@@ -39,7 +39,7 @@ UNDETERMINED_PCT = 100.0
 
 @dataclass(frozen=True)
 class Uncertainty:
-    """Uncertainty of the 40 coefficients (term order).
+    """Uncertainty of a model's coefficients (its vector order).
 
     Attributes
     ----------
@@ -56,6 +56,8 @@ class Uncertainty:
         Coverage of the bootstrap interval (e.g. 0.95).
     n_bootstrap : int
         Bootstrap resamples used (0: none).
+    names : tuple of str
+        The coefficient names, in vector order.
     """
 
     values: NDArray[np.float64]
@@ -66,6 +68,7 @@ class Uncertainty:
     bootstrap_high: NDArray[np.float64] | None = None
     level: float = 0.95
     n_bootstrap: int = 0
+    names: tuple[str, ...] = ABKOWITZ_40.coefficient_names
 
     @property
     def relative_error_pct(self) -> NDArray[np.float64]:
@@ -77,26 +80,24 @@ class Uncertainty:
     def undetermined(self) -> tuple[str, ...]:
         """Names of the coefficients with relative standard error above 100 %."""
         flagged = self.relative_error_pct > UNDETERMINED_PCT
-        return tuple(n for n, bad in zip(COEFFICIENT_NAMES, flagged, strict=True) if bad)
+        return tuple(n for n, bad in zip(self.names, flagged, strict=True) if bad)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary, stored as ``diagnostics["uncertainty"]`` by :func:`attach`."""
         document: dict[str, Any] = {
-            "standard_error": dict(zip(COEFFICIENT_NAMES, self.standard_error, strict=True)),
-            "relative_error_pct": dict(
-                zip(COEFFICIENT_NAMES, self.relative_error_pct, strict=True)
-            ),
+            "standard_error": dict(zip(self.names, self.standard_error, strict=True)),
+            "relative_error_pct": dict(zip(self.names, self.relative_error_pct, strict=True)),
             "undetermined": list(self.undetermined),
             "undetermined_above_pct": UNDETERMINED_PCT,
             "residual_variance": self.residual_variance,
-            "correlation": {"names": list(COEFFICIENT_NAMES), "matrix": self.correlation},
+            "correlation": {"names": list(self.names), "matrix": self.correlation},
             "n_bootstrap": self.n_bootstrap,
         }
         if self.bootstrap_low is not None and self.bootstrap_high is not None:
             document["bootstrap"] = {
                 "level": self.level,
-                "low": dict(zip(COEFFICIENT_NAMES, self.bootstrap_low, strict=True)),
-                "high": dict(zip(COEFFICIENT_NAMES, self.bootstrap_high, strict=True)),
+                "low": dict(zip(self.names, self.bootstrap_low, strict=True)),
+                "high": dict(zip(self.names, self.bootstrap_high, strict=True)),
             }
         return document
 
@@ -119,7 +120,7 @@ def gauss_newton(fit: OutputErrorFit) -> Uncertainty:
     standard_error = np.sqrt(np.diag(covariance))
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = covariance / np.outer(standard_error, standard_error)
-    return Uncertainty(fit.coefficients, standard_error, correlation, variance)
+    return Uncertainty(fit.coefficients, standard_error, correlation, variance, names=fit.names)
 
 
 def bootstrap(
