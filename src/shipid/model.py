@@ -246,7 +246,10 @@ def model_from_spec(spec: str | Mapping[str, Any], origin: str = "ship file") ->
         raise InputError(f"{origin}: [model] drop names {', '.join(not_there)}, not in the model")
     kept = tuple(term for term in terms if term.name not in drop)
     scaling = str(spec.get("speed_scaling", base.speed_scaling))
-    return Model("custom", kept, scaling, str(spec.get("description", "")))  # type: ignore[arg-type]
+    try:
+        return Model("custom", kept, scaling, str(spec.get("description", "")))  # type: ignore[arg-type]
+    except InputError as err:
+        raise InputError(f"{origin}: {err}") from None
 
 
 def _names(value: object, where: str) -> list[str]:
