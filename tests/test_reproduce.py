@@ -1,7 +1,12 @@
 """The main job on short trials (QUICK settings): every output, the tables, and the verdict."""
 
 import json
+import re
+import shutil
+import subprocess
+import urllib.parse
 from dataclasses import replace
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -133,3 +138,48 @@ def test_cli_refuses_a_file_as_output_with_exit_2(tmp_path):
     result = CliRunner().invoke(app, ["reproduce", "--out", str(target), "--force"])
     assert result.exit_code == 2 and "is a file" in " ".join(result.output.split())
     assert target.read_text() == "mine"
+
+
+_PROBE = """<script>
+window.addEventListener("load", () => {
+  const width = document.documentElement.clientWidth;
+  const overflowing = [...document.body.querySelectorAll("*")]
+    .filter((e) => !e.parentElement.closest(".scroll"))
+    .filter((e) => e.getBoundingClientRect().right > width + 0.5)
+    .map((e) => e.tagName + ": " + e.textContent.slice(0, 60));
+  const probe = document.createElement("pre");
+  probe.id = "probe";
+  probe.textContent = encodeURIComponent(JSON.stringify({
+    width, page: document.documentElement.scrollWidth, overflowing,
+    images: [...document.images].map((i) => i.complete ? i.naturalWidth : 0),
+  }));
+  document.body.appendChild(probe);
+});
+</script>"""
+
+
+def _render(chromium: str, page: Path, width: int) -> dict:
+    """Load ``page`` in headless Chromium ``width`` px wide; the probe's findings."""
+    probed = page.with_name(f"probe_{width}.html")
+    probed.write_text(page.read_text().replace("</body>", _PROBE + "</body>"))
+    done = subprocess.run(
+        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         f"--user-data-dir={page.parent / f'chromium_{width}'}", f"--window-size={width},900",
+         "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    found = re.search(r'<pre id="probe">([^<]*)</pre>', done.stdout)
+    assert found, f"chromium rendered no probe: {done.stderr[-2000:]}"
+    return json.loads(urllib.parse.unquote(found.group(1)))
+
+
+@pytest.mark.parametrize("width", [1280, 480])
+def test_report_renders_in_chromium_every_figure_loaded_nothing_wider_than_the_page(
+    results, chromium, tmp_path, width
+):
+    page = tmp_path / "report.html"
+    shutil.copy(results / "report.html", page)
+    seen = _render(chromium, page, width)
+    assert len(seen["images"]) == 9 and all(w > 0 for w in seen["images"]), seen["images"]
+    assert seen["overflowing"] == [] and seen["page"] <= seen["width"], seen

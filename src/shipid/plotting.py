@@ -1,31 +1,54 @@
-"""Figures of trials: the track with the ship's heading marked, and heading and rudder in time.
+"""Figures of trials: the track with the ship's heading marked, heading and rudder in time.
 
-Plots follow the paper's figures: (a) the trajectory, (b) heading psi and rudder angle delta
-against time, plus (c) heading differences when trials are compared.  Distances in metres,
-angles in degrees.
+Plots follow the paper's figures: (a) the track, x (north, the initial heading) up and y (east,
+to starboard) to the right, (b) heading psi and (c) rudder angle against time; when trials are
+compared, also (d) each trial's heading minus the first's and (e) its distance from the first.
+Distances in metres, angles in degrees; the rudder is drawn in the physical sign (starboard
+positive) when the ship is known.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from shipid.files import atomic_output
+from shipid.ship import Ship
 from shipid.trial import Trial
 
 _HULL = np.array([[1.0, 0.0], [0.6, 0.5], [-1.0, 0.5], [-1.0, -0.5], [0.6, -0.5], [1.0, 0.0]])
 """Outline of a ship in body axes (x forward, y starboard), scaled by half the length."""
 
+_STYLES: tuple[dict[str, Any], ...] = (
+    {"color": "0.15", "linestyle": "-", "linewidth": 4.0, "alpha": 0.35},
+    {"color": "tab:blue", "linestyle": "--", "linewidth": 1.6},
+    {"color": "tab:red", "linestyle": ":", "linewidth": 2.0},
+    {"color": "tab:green", "linestyle": "-.", "linewidth": 1.4},
+    {"color": "tab:purple", "linestyle": (0, (5, 1, 1, 1)), "linewidth": 1.4},
+)
+"""Line styles: the first trial (the reference) wide and pale so that the others stay visible
+on top of it; the others in distinct colours and dash patterns."""
+
+TO_SCALE_RATIO = 3.0
+"""A track is drawn to scale when its east and north extents differ by at most this factor;
+longer, thinner tracks (zig-zags) fill the panel with the axes not to the same scale."""
+
+
+def _style(index: int) -> dict[str, Any]:
+    return dict(_STYLES[index % len(_STYLES)])
+
 
 def _hull_outlines(trial: Trial, length: float, count: int) -> list[np.ndarray]:
-    """Ship outlines as (y, x) columns at ``count`` evenly spaced samples, ``length`` m long."""
+    """Ship outlines as (east, north) columns at ``count`` evenly spaced samples, ``length`` m."""
     half = 0.5 * length
     outlines = []
     for k in np.linspace(0, len(trial) - 1, count).astype(int):
@@ -37,28 +60,56 @@ def _hull_outlines(trial: Trial, length: float, count: int) -> list[np.ndarray]:
     return outlines
 
 
+def _fit_track(ax: Axes, trials: Sequence[Trial], ship: Ship | None) -> None:
+    """Limits fitted to the tracks with a 5 % margin; to scale (with ship outlines) when the
+    track is not much longer one way than the other."""
+    east = np.concatenate([t.y for t in trials])
+    north = np.concatenate([t.x for t in trials])
+    spans = [max(float(np.ptp(v)), 1.0) for v in (east, north)]
+    margins = [0.05 * span for span in spans]
+    ax.set_xlim(east.min() - margins[0], east.max() + margins[0])
+    ax.set_ylim(north.min() - margins[1], north.max() + margins[1])
+    if max(spans) / min(spans) <= TO_SCALE_RATIO:
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_title("(a) Track (to scale)")
+        if ship is not None:
+            for outline in _hull_outlines(trials[0], ship.L, count=9):
+                ax.fill(*outline.T, facecolor="none", edgecolor="0.35", linewidth=0.8)
+    else:
+        ax.set_title("(a) Track (east and north not to the same scale)")
+
+
+def _rudder_label(ship: Ship | None) -> tuple[float, str]:
+    """Factor from the model's delta to the plotted rudder angle, and the panel's title."""
+    if ship is None:
+        return 1.0, "(c) Rudder angle δ (model sign)"
+    sign = ship.starboard_rudder_sign()
+    relation = "the opposite of" if sign < 0 else "the same as"
+    return sign, f"(c) Rudder angle, starboard positive ({relation} the model's δ)"
+
+
 def trial_figure(
     trials: Sequence[Trial],
     labels: Sequence[str] | None = None,
     title: str = "",
-    ship_length: float | None = None,
+    ship: Ship | None = None,
 ) -> Figure:
     """A figure of one trial, or of several trials of the same manoeuvre compared.
 
-    Panels: (a) the track, x along the initial heading to the right and y to starboard
-    downwards (a plan view), (b) heading psi (thick) and rudder angle delta (thin) against
-    time and, when several trials are given, (c) each trial's heading minus the first's.
+    Panels: (a) the track, north (x) up and east (y, starboard) to the right, (b) heading psi
+    and (c) rudder angle against time and, when several trials are given, (d) each trial's
+    heading minus the first's and (e) its distance from the first's position.
 
     Parameters
     ----------
     trials : sequence of Trial
-        The first is the reference, drawn solid; the others dashed or dotted.
+        The first is the reference, drawn wide and pale; the others on top of it.
     labels : sequence of str, optional
         Legend entries (default: the trials' names).
     title : str
-    ship_length : float, optional
-        Ship length L, m; if given, ship outlines to scale mark the heading along the
-        first trial's track.
+    ship : Ship, optional
+        When given, the rudder is drawn starboard positive (:meth:`Ship.starboard_rudder_sign`)
+        and ship outlines to scale mark the heading along a track drawn to scale.
     """
     labels = (
         list(labels)
@@ -66,54 +117,49 @@ def trial_figure(
         else [t.name or f"trial {i + 1}" for i, t in enumerate(trials)]
     )
     compare = len(trials) > 1
-    fig = plt.figure(figsize=(13, 6.5 if compare else 5.2), layout="constrained")
-    grid = fig.add_gridspec(2 if compare else 1, 2)
+    rows = 4 if compare else 2
+    fig = plt.figure(figsize=(12, 8.5 if compare else 5.5), layout="constrained")
+    grid = fig.add_gridspec(rows, 2, width_ratios=(1, 1.25))
     track_ax = fig.add_subplot(grid[:, 0])
-    time_ax = fig.add_subplot(grid[0, 1])
-    styles = ["-", "--", ":", "-."]
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    time_axes = [fig.add_subplot(grid[0, 1])]
+    time_axes += [fig.add_subplot(grid[i, 1], sharex=time_axes[0]) for i in range(1, rows)]
+    sign, rudder_title = _rudder_label(ship)
     for i, (trial, label) in enumerate(zip(trials, labels, strict=True)):
-        style, color = styles[i % len(styles)], colors[i % len(colors)]
-        track_ax.plot(trial.x, trial.y, style, color=color, label=label)
-        time_ax.plot(trial.t, np.degrees(trial.psi), style, color=color, linewidth=2.0)
-        time_ax.plot(trial.t, np.degrees(trial.delta), style, color=color, linewidth=0.9)
-    if ship_length is not None and trials:
-        for outline in _hull_outlines(trials[0], ship_length, count=9):
-            track_ax.fill(
-                outline[:, 1], outline[:, 0], facecolor="none", edgecolor="0.35", linewidth=0.8
-            )
-    track_ax.set(
-        xlabel="x, along the initial heading (m)",
-        ylabel="y, to starboard (m)",
-        title="(a) Trajectory",
-    )
-    track_ax.set_aspect("equal", adjustable="datalim")
-    track_ax.invert_yaxis()
-    time_ax.set(
-        xlabel="time (s)",
-        ylabel="angle (deg)",
-        title="(b) Heading ψ (thick) and rudder angle δ (thin, model sign)",
-    )
+        style = _style(i)
+        track_ax.plot(trial.y, trial.x, label=label, **style)
+        time_axes[0].plot(trial.t, np.degrees(trial.psi), **style)
+        time_axes[1].plot(trial.t, np.degrees(sign * trial.delta), **style)
+    _fit_track(track_ax, trials, ship)
+    track_ax.set(xlabel="y, east (to starboard) (m)", ylabel="x, north (initial heading) (m)")
+    time_axes[0].set(ylabel="ψ (deg)", title="(b) Heading ψ")
+    time_axes[1].set(ylabel="rudder (deg)", title=rudder_title)
     if compare:
-        error_ax = fig.add_subplot(grid[1, 1], sharex=time_ax)
-        for i, trial in enumerate(trials[1:], start=1):
-            n = min(len(trial), len(trials[0]))
-            error_ax.plot(
-                trial.t[:n],
-                np.degrees(trial.psi[:n] - trials[0].psi[:n]),
-                styles[i % len(styles)],
-                color=colors[i % len(colors)],
-            )
-        error_ax.set(
-            xlabel="time (s)", ylabel="Δψ (deg)", title=f"(c) Heading difference from {labels[0]}"
-        )
-        error_ax.grid(True, alpha=0.3)
-    for ax in (track_ax, time_ax):
+        _difference_panels(time_axes[2], time_axes[3], trials, labels)
+    for ax in time_axes[:-1]:
+        ax.tick_params(labelbottom=False)
+    time_axes[-1].set_xlabel("time (s)")
+    time_axes[0].set_xlim(min(t.t[0] for t in trials), max(t.t[-1] for t in trials))
+    for ax in (track_ax, *time_axes):
         ax.grid(True, alpha=0.3)
     track_ax.legend(loc="best", fontsize="small")
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _difference_panels(
+    heading_ax: Axes, position_ax: Axes, trials: Sequence[Trial], labels: Sequence[str]
+) -> None:
+    """(d) heading and (e) position of each trial after the first, minus the first's."""
+    reference = trials[0]
+    for i, trial in enumerate(trials[1:], start=1):
+        n = min(len(trial), len(reference))
+        style = _style(i)
+        heading_ax.plot(trial.t[:n], np.degrees(trial.psi[:n] - reference.psi[:n]), **style)
+        distance = np.hypot(trial.x[:n] - reference.x[:n], trial.y[:n] - reference.y[:n])
+        position_ax.plot(trial.t[:n], distance, **style)
+    heading_ax.set(ylabel="Δψ (deg)", title=f"(d) Heading minus that of {labels[0]}")
+    position_ax.set(ylabel="distance (m)", title=f"(e) Distance from the track of {labels[0]}")
 
 
 def save_figure(fig: Figure, path: str | Path, close: bool = True) -> None:

@@ -38,7 +38,7 @@ from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.plotting import save_figure, trial_figure
 from shipid.report.document import Document
 from shipid.report.paper import TABLES, comparison_table, summary
-from shipid.report.writing import write_report
+from shipid.report.writing import manoeuvre_name, write_report
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.study import (
@@ -191,10 +191,8 @@ def _training_figures(
         trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
         labels = ["PMM (true)", *runs]
         stem = f"fig{number}"
-        _save_both(
-            trial_figure(trials, labels, title=f"{ship.name}: {label}", ship_length=ship.L),
-            folder / stem,
-        )
+        title = f"{ship.name}: the {manoeuvre_name(label)} (training set)"
+        _save_both(trial_figure(trials, labels, title=title, ship=ship), folder / stem)
         figures.append((f"figures/{stem}.png", label))
     return figures
 

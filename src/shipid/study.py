@@ -26,6 +26,7 @@ bit for bit.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -469,21 +470,27 @@ def _largest(runs: pd.DataFrame, prefix: str) -> pd.Series:
 
 def study_figure(summary: pd.DataFrame) -> Figure:
     """One panel per :data:`SUMMARY_COLUMNS` figure: a line per method against noise level (%),
-    or a bar per method when the study has one level."""
-    figure = Figure(figsize=(17, 8.5), layout="constrained")
-    axes = figure.subplots(2, 3).ravel()
+    or a bar per method when the study has one level; sized to be read at a page's width
+    (11 in wide, text 8-11 pt)."""
     levels = summary["level"].unique()
-    for ax, (column, title) in zip(axes, SUMMARY_COLUMNS.items(), strict=True):
-        if len(levels) == 1:
+    bars = len(levels) == 1
+    figure = Figure(figsize=(11, 7.5 if bars else 8.5), layout="constrained")
+    axes = figure.subplots(2, 3).ravel()
+    for i, (ax, (column, title)) in enumerate(zip(axes, SUMMARY_COLUMNS.items(), strict=True)):
+        if bars:
             _bar_panel(ax, summary, column)
-            ax.set_xlabel(f"at noise level {100 * levels[0]:g} % (log scale)")
+            ax.tick_params(labelleft=i % 3 == 0)  # the same methods in every row
         else:
             _line_panel(ax, summary, column)
-        ax.set_title(title + " (median over seeds)", fontsize=9)
+            ax.set_xlabel("noise level (%)")
+        ax.set_title(textwrap.fill(title, 34), fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-    if len(levels) > 1:
+    if bars:
+        figure.suptitle(f"Medians over seeds at {100 * levels[0]:g} % noise (log scales)")
+    else:
+        figure.suptitle("Medians over seeds; noise level in % of each channel's standard deviation")
         handles, labels = axes[0].get_legend_handles_labels()
-        figure.legend(handles, labels, loc="outside right center", fontsize=8)
+        figure.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=9)
     return figure
 
 

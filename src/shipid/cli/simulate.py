@@ -176,7 +176,7 @@ def simulate_command(
     assert isinstance(trial, Trial)
     if noise_model is not None:
         trial = noise_model.apply(trial, seed=seed)
-    figure = trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship_length=loaded.L)
+    figure = trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship=loaded)
     trial.write(out)
     if plot is not None:
         save_figure(figure, plot)

@@ -5,6 +5,10 @@ its SVR value and its error column.  Where the printed PMM value differs from th
 coefficient of the ship (the paper misprints Yvvv, Yvvr and Nvvv), the true value is shown
 beside it and the row is marked.  Our errors are signed relative errors against the true
 value, 100 (identified - true) / |true|, in per cent.
+
+The paper's own error column is not computed one way: in most rows it is 100 (PMM - SVR) /
+PMM of its printed values (the printed or the true PMM value), but some rows follow from no
+formula on the printed values; :func:`published_error_consistent` tells which.
 """
 
 from __future__ import annotations
@@ -36,6 +40,28 @@ def relative_errors(values: NDArray[np.float64], truth: NDArray[np.float64]) -> 
     return 100.0 * (values - truth) / np.abs(truth)
 
 
+PUBLISHED_TOLERANCE_PCT = 0.1
+"""Slack (percentage points, plus 0.5 % of the value) allowed to the paper's printed error for
+the rounding and truncation of its printed values."""
+
+
+def published_error_consistent(frame: pd.DataFrame) -> NDArray[np.bool_]:
+    """Whether each printed paper error is 100 (PMM - SVR) / PMM of the printed SVR value and
+    the printed or the true PMM value, to within :data:`PUBLISHED_TOLERANCE_PCT`.
+
+    ``frame`` has the columns ``pmm_paper, pmm_true, paper_svr, paper_error_pct`` of
+    :func:`comparison_table`; returns shape (rows,).
+    """
+    printed = frame["paper_error_pct"].to_numpy()
+    svr = frame["paper_svr"].to_numpy()
+    match = np.zeros(len(frame), dtype=bool)
+    for column in ("pmm_paper", "pmm_true"):
+        pmm = frame[column].to_numpy()
+        implied = 100.0 * (pmm - svr) / pmm
+        match |= np.abs(printed - implied) <= PUBLISHED_TOLERANCE_PCT + 0.005 * np.abs(implied)
+    return match
+
+
 def comparison_table(
     table: str, ship: Ship, identified: Mapping[str, NDArray[np.float64]]
 ) -> pd.DataFrame:
@@ -52,8 +78,10 @@ def comparison_table(
     Returns
     -------
     DataFrame
-        Columns ``coefficient, pmm_paper, pmm_true, misprint, paper_svr, paper_error_pct`` and
-        ``<name>, <name>_error_pct`` per pipeline; values in units of 1e-5.
+        Columns ``coefficient, pmm_paper, pmm_true, misprint, paper_svr, paper_error_pct``,
+        ``paper_recomputed_pct`` (the paper's printed SVR value against its printed PMM value
+        in our sign convention, %) and ``<name>, <name>_error_pct`` per pipeline; values in
+        units of 1e-5.
     """
     rows = published_tables().query("table == @table").reset_index(drop=True)
     names = list(rows["coefficient"])
@@ -67,6 +95,9 @@ def comparison_table(
             "misprint": ~np.isclose(rows["pmm_1e-5"], truth / UNIT, rtol=0, atol=0.5),
             "paper_svr": rows["paper_svr_1e-5"],
             "paper_error_pct": rows["paper_error_pct"],
+            "paper_recomputed_pct": relative_errors(
+                rows["paper_svr_1e-5"].to_numpy(float), rows["pmm_1e-5"].to_numpy(float)
+            ),
         }
     )
     for name, values in identified.items():
@@ -76,8 +107,13 @@ def comparison_table(
 
 
 def summary(frame: pd.DataFrame, pipelines: list[str]) -> pd.DataFrame:
-    """Median and worst absolute error (%) and count above 10 %, for the paper and each pipeline."""
-    columns = {"paper": "paper_error_pct", **{p: f"{p}_error_pct" for p in pipelines}}
+    """Median and worst absolute error (%) and count above 10 %, for the paper (its printed
+    error column, and the error recomputed from its printed values) and each pipeline."""
+    columns = {
+        "paper (printed)": "paper_error_pct",
+        "paper (recomputed)": "paper_recomputed_pct",
+        **{p: f"{p}_error_pct" for p in pipelines},
+    }
     rows = []
     for label, column in columns.items():
         errors = frame[column].abs()

@@ -1,6 +1,9 @@
 """The reproduction report: tables, generalisation figures and the text that walks through them.
 
 Every number in the text is computed from the results passed in; nothing is typed in by hand.
+Tables and figures are numbered in order (:class:`~shipid.report.document.Document`); each
+table column has one number format, and near-zero errors read "< 0.01" in tables and "below
+1e-k %" in the text rather than as digits of floating-point noise.
 """
 
 from __future__ import annotations
@@ -15,8 +18,8 @@ import pandas as pd
 from shipid.identification import IdentifiedCoefficients
 from shipid.imo import Assessment
 from shipid.plotting import save_figure, trial_figure
-from shipid.report.document import Document, markdown_table
-from shipid.report.paper import TABLES, published_tables
+from shipid.report.document import Document, fixed, markdown_table
+from shipid.report.paper import TABLES, published_error_consistent
 from shipid.ship import Ship
 from shipid.validation import Validation
 
@@ -25,9 +28,9 @@ if TYPE_CHECKING:
     from shipid.study import StudyResult
 
 _TITLES = {
-    "III": "Table III: surge (X) coefficients",
-    "IV": "Table IV: sway (Y) coefficients",
-    "V": "Table V: yaw (N) coefficients",
+    "III": "surge (X) coefficients",
+    "IV": "sway (Y) coefficients",
+    "V": "yaw (N) coefficients",
 }
 _TABLE_FILES = {"III": "table3", "IV": "table4", "V": "table5"}
 _KEY_METRICS = {
@@ -41,38 +44,69 @@ _KEY_METRICS = {
         ("second_overshoot_deg", "2nd overshoot (deg)"),
     ),
 }
+UNCERTAIN_PCT = 50.0
+"""Relative standard error (%) above which the report marks a coefficient *uncertain*; above
+the identification's own threshold (``undetermined_above_pct``, 100 %) it is *undetermined*."""
+
+_SIGNS = (
+    "Errors are signed, 100 (identified − true) / |true| %: positive when the identified value "
+    "is algebraically larger than the true one; “< 0.01” is an error below 0.01 % in magnitude."
+)
 
 
-def _number(value: Any, spec: str) -> str:
-    if value is None or (isinstance(value, float) and math.isnan(value)):
+def manoeuvre_name(label: str) -> str:
+    """Words for a manoeuvre label of :mod:`shipid.manoeuvres`: ``turning_35_port`` -> "35 deg
+    turning circle to port", ``zigzag_20_10_starboard`` -> "20/10 zig-zag, first execute to
+    starboard"; any other label is returned unchanged."""
+    parts = label.split("_")
+    if parts[0] == "turning" and len(parts) == 3:
+        return f"{parts[1]} deg turning circle to {parts[2]}"
+    if parts[0] == "zigzag" and len(parts) == 4:
+        return f"{parts[1]}/{parts[2]} zig-zag, first execute to {parts[3]}"
+    return label
+
+
+def percent_text(value: float) -> str:
+    """An error in per cent for the text: three significant digits (whole numbers from 100 up),
+    or "below 1e-k %" under 1e-6 % (digits there are floating-point noise, not a measurement)."""
+    if not math.isfinite(value):
         return "—"
-    return format(value, spec)
+    if 0 < abs(value) < 1e-6:
+        return f"below 1e{math.floor(math.log10(abs(value))) + 1} %"
+    return f"{value:.0f} %" if abs(value) >= 100 else f"{value:.3g} %"
 
 
 def displayed_table(frame: pd.DataFrame, pipelines: Sequence[str]) -> pd.DataFrame:
-    """A comparison table formatted for reading: values in 1e-5, misprints marked with †."""
+    """A comparison table formatted for reading: values in 1e-5, the paper's misprinted PMM
+    values marked †, its printed errors that follow from no formula on its values marked ‡."""
+    consistent = published_error_consistent(frame)
     shown = pd.DataFrame(
         {
             "coefficient": frame["coefficient"],
             "PMM (paper)": [
-                f"{v:g}{' †' if bad else ''}"
+                f"{v:.0f}{' †' if bad else ''}"
                 for v, bad in zip(frame["pmm_paper"], frame["misprint"], strict=True)
             ],
-            "PMM (true)": [f"{v:g}" for v in frame["pmm_true"]],
-            "paper SVR": [f"{v:g}" for v in frame["paper_svr"]],
-            "paper error %": [f"{v:g}" for v in frame["paper_error_pct"]],
+            "PMM (true)": [f"{v:.0f}" for v in frame["pmm_true"]],
+            "paper SVR": [f"{v:.0f}" for v in frame["paper_svr"]],
+            "paper error % (printed)": [
+                f"{v:.2f}{'' if ok else ' ‡'}"
+                for v, ok in zip(frame["paper_error_pct"], consistent, strict=True)
+            ],
+            "paper error % (recomputed)": [fixed(v, 2) for v in frame["paper_recomputed_pct"]],
         }
     )
     for name in pipelines:
         shown[name] = [f"{v:.2f}" for v in frame[name]]
-        shown[f"{name} error %"] = [f"{v:.3g}" for v in frame[f"{name}_error_pct"]]
+        shown[f"{name} error %"] = [fixed(v, 2) for v in frame[f"{name}_error_pct"]]
     return shown
 
 
 def _summary_lines(summary: pd.DataFrame) -> str:
     return "; ".join(
-        f"**{row.source}** median {row.median_error_pct:.3g} %, worst {row.worst_error_pct:.3g} % "
-        f"({row.worst_coefficient}), {row.above_10_pct} above 10 %"
+        f"**{row.source}** median {percent_text(row.median_error_pct)}, worst "
+        f"{percent_text(row.worst_error_pct)} ({row.worst_coefficient}), "
+        f"{row.above_10_pct} above 10 %"
         for row in summary.itertuples()
     )
 
@@ -82,27 +116,37 @@ def write_tables(folder: Path, tables: Mapping[str, pd.DataFrame]) -> None:
     for table, frame in tables.items():
         stem = folder / _TABLE_FILES[table]
         frame.to_csv(stem.with_suffix(".csv"), index=False, float_format="%.10g")
-        pipelines = [c for c in frame.columns if f"{c}_error_pct" in frame.columns]
         stem.with_suffix(".md").write_text(
-            markdown_table(displayed_table(frame, pipelines)) + "\n", encoding="utf-8"
+            markdown_table(displayed_table(frame, _pipelines(frame))) + "\n", encoding="utf-8"
         )
+
+
+def _pipelines(frame: pd.DataFrame) -> list[str]:
+    """The pipelines of a comparison table: the columns that have an ``_error_pct`` partner."""
+    return [c for c in frame.columns if f"{c}_error_pct" in frame.columns]
 
 
 def overall_summary(
     tables: Mapping[str, pd.DataFrame], results: Mapping[str, IdentifiedCoefficients]
 ) -> pd.DataFrame:
-    """Median and worst error over all 40 coefficients: the paper and every pipeline."""
-    paper = pd.concat(tables.values())["paper_error_pct"].abs()
-    worst = published_tables().iloc[int(paper.to_numpy().argmax())]["coefficient"]
-    rows = [
-        {
-            "source": "paper (published)",
-            "median error %": paper.median(),
-            "worst error %": paper.max(),
-            "worst coefficient": worst,
-            "coefficients above 10 %": int((paper > 10).sum()),
-        }
-    ]
+    """Median and worst absolute error (%) over all 40 coefficients: the paper (printed and
+    recomputed from its printed values) and every pipeline."""
+    frame = pd.concat(tables.values(), ignore_index=True)
+    rows = []
+    for source, column in (
+        ("paper (printed)", "paper_error_pct"),
+        ("paper (recomputed)", "paper_recomputed_pct"),
+    ):
+        errors = frame[column].abs()
+        rows.append(
+            {
+                "source": source,
+                "median error %": errors.median(),
+                "worst error %": errors.max(),
+                "worst coefficient": frame["coefficient"].iloc[int(errors.to_numpy().argmax())],
+                "coefficients above 10 %": int((errors > 10).sum()),
+            }
+        )
     for name, result in results.items():
         s = result.summary()
         rows.append(
@@ -117,23 +161,35 @@ def overall_summary(
     return pd.DataFrame(rows)
 
 
+def _overall_cells(overall: pd.DataFrame) -> pd.DataFrame:
+    shown = overall.copy()
+    for column in ("median error %", "worst error %"):
+        shown[column] = [fixed(v, 2) for v in overall[column]]
+    return shown
+
+
 def _unseen_rows(unseen: Mapping[str, list[Validation]]) -> pd.DataFrame:
     rows = []
     for pipeline, validations in unseen.items():
         for v in validations:
             row = {
-                "manoeuvre": v.name,
+                "manoeuvre": manoeuvre_name(v.name),
                 "model": pipeline,
-                "heading RMSE (deg)": _number(v.heading_rmse_deg, ".3g"),
-                "final position error (m)": _number(v.final_position_error_m, ".3g"),
+                "heading RMSE (deg)": fixed(v.heading_rmse_deg, 3),
+                "final position error (m)": fixed(v.final_position_error_m, 1),
             }
             for key, label in _KEY_METRICS[str(v.reference_metrics["kind"])]:
+                decimals = 1 if label.endswith("(m)") else 2
                 row[label] = (
-                    f"{_number(v.reference_metrics[key], '.2f')} → "
-                    f"{_number(v.predicted_metrics[key], '.2f')}"
+                    f"{fixed(_float(v.reference_metrics[key]), decimals)} → "
+                    f"{fixed(_float(v.predicted_metrics[key]), decimals)}"
                 )
             rows.append(row)
     return pd.DataFrame(rows).fillna("")
+
+
+def _float(value: Any) -> float | None:
+    return None if value is None else float(value)
 
 
 def _unseen_figures(
@@ -143,31 +199,47 @@ def _unseen_figures(
     first = next(iter(unseen.values()))
     for i, reference in enumerate(first):
         trials = [reference.reference, *(runs[i].predicted for runs in unseen.values())]
+        words = manoeuvre_name(reference.name)
         figure = trial_figure(
             trials,
             ["PMM (true)", *unseen],
-            ship_length=ship.L,
-            title=f"{ship.name}: {reference.name} (not in the training set)",
+            ship=ship,
+            title=f"{ship.name}: {words} (not in the training set)",
         )
         path = folder / f"generalisation_{reference.name}.png"
         save_figure(figure, path)
-        figures.append((f"figures/{path.name}", reference.name))
+        figures.append((f"figures/{path.name}", words))
     return figures
 
 
-def _assessment_table(assessments: Mapping[str, list[Assessment]]) -> pd.DataFrame:
-    models = list(assessments)
+def _criterion_name(name: str) -> str:
+    """``first_overshoot_10_10`` -> "first overshoot (10/10)"."""
+    for code, words in (("_10_10", " (10/10)"), ("_20_20", " (20/20)")):
+        name = name.replace(code, words)
+    return name.replace("_", " ")
+
+
+def _criterion_value(value: float | None, unit: str, length: float) -> str:
+    """A length as a multiple of L with metres beside it; an angle in degrees."""
+    if value is None:
+        return "—"
+    if unit == "m":
+        return f"{value / length:.2f} L ({value:.0f} m)"
+    return f"{value:.2f} {unit}"
+
+
+def _assessment_table(assessments: Mapping[str, list[Assessment]], length: float) -> pd.DataFrame:
     rows = []
     for items in zip(*assessments.values(), strict=True):
         first = items[0].criterion
         row = {
-            "manoeuvre": items[0].manoeuvre,
-            "criterion": first.name,
-            "limit": f"{first.limit:.2f} {first.unit}",
+            "manoeuvre": manoeuvre_name(items[0].manoeuvre),
+            "criterion": _criterion_name(first.name),
+            "limit": "≤ " + _criterion_value(first.limit, first.unit, length),
         }
-        for model, item in zip(models, items, strict=True):
+        for model, item in zip(assessments, items, strict=True):
             verdict = {True: "pass", False: "**FAIL**", None: "not reached"}[item.criterion.passed]
-            row[model] = f"{_number(item.criterion.value, '.2f')} ({verdict})"
+            row[model] = f"{_criterion_value(item.criterion.value, first.unit, length)}, {verdict}"
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -184,7 +256,9 @@ def _failures(assessments: Mapping[str, list[Assessment]]) -> str:
     sentences = []
     for model, items in assessments.items():
         failed = [
-            f"{a.criterion.name} ({a.manoeuvre})" for a in items if a.criterion.passed is False
+            f"{_criterion_name(a.criterion.name)} ({manoeuvre_name(a.manoeuvre)})"
+            for a in items
+            if a.criterion.passed is False
         ]
         sentences.append(
             f"With {model} the ship fails: {', '.join(failed)}."
@@ -226,32 +300,25 @@ def write_report(
 ) -> None:
     """Write the tables, the generalisation figures, report.md and report.html into ``folder``.
 
+    ``training_figures`` holds (path, manoeuvre label) of the paper's Figs. 1-3 and the turn.
     ``study`` (the small noise study, its figure already in ``figures/noise_study.png``) and
     ``noisy_example`` (the improved method on one noisy copy) add a section when given.
     """
     write_tables(folder / "tables", tables)
     overall = overall_summary(tables, results)
     _introduction(document, ship, settings, results, overall)
-    for table in TABLES:
-        document.heading(_TITLES[table] + " (values in units of 1e-5)")
-        document.paragraph(_summary_lines(summaries[table]))
-        pipelines = [c for c in tables[table].columns if f"{c}_error_pct" in tables[table].columns]
-        document.table(displayed_table(tables[table], pipelines))
-    document.paragraph(
-        "† the paper misprints this PMM value; the true value of the model it "
-        "simulated is shown beside it and used for every error of ours. The "
-        "paper's own error column is quoted as printed."
-    )
-    document.heading("Figures 1-3: the training zig-zags re-simulated, and the turning circle")
-    for path, label in training_figures:
-        document.figure(path, f"{label}: PMM (true) coefficients against the identified ones")
+    _paper_tables(document, tables, summaries)
+    _training(document, ship, training_figures)
     _generalisation(document, folder, ship, unseen)
     document.heading("IMO criteria check (MSC.137(76)) of the Mariner")
     document.paragraph(
         "Standard manoeuvres from a straight approach at the nominal speed, simulated with "
-        f"each model ({', '.join(assessments)}). {_failures(assessments)}"
+        f"each model ({', '.join(assessments)}); lengths in ship lengths L = {ship.L:g} m, "
+        f"with metres beside them. {_failures(assessments)}"
     )
-    document.table(_assessment_table(assessments))
+    document.table(
+        _assessment_table(assessments, ship.L), "IMO criteria: measured value and verdict"
+    )
     if study is not None:
         _noise_study(document, settings, study, noisy_example)
     _gap(document, overall, results["improved"])
@@ -277,10 +344,73 @@ def _introduction(
         "turn is to starboard and every zig-zag's first execute is to starboard, at t = 0. The "
         "masses and added masses (the paper's Table II) are known beforehand."
     )
-    document.paragraph("Three identifications on the same data:")
-    document.table(_pipeline_table(results))
-    document.paragraph("Errors over all 40 coefficients:")
-    document.table(overall, floatfmt=".3g")
+    document.table(_pipeline_table(results), "the three identifications, on the same data")
+    document.table(
+        _overall_cells(overall),
+        "absolute relative errors over all 40 coefficients (the paper's from its printed "
+        "error column and recomputed from its printed values, see Tables 3-5)",
+    )
+
+
+def _paper_tables(
+    document: Document, tables: Mapping[str, pd.DataFrame], summaries: Mapping[str, pd.DataFrame]
+) -> None:
+    document.heading("The paper's Tables III-V, with our identifications beside them")
+    document.paragraph(
+        f"Values in units of 1e-5. {_SIGNS} {_published_column(tables)} † the paper misprints "
+        "this PMM value; the true value of the model it simulated is shown beside it and used "
+        "for every error of ours."
+    )
+    for table in TABLES:
+        document.table(
+            displayed_table(tables[table], _pipelines(tables[table])),
+            f"the paper's Table {table}, {_TITLES[table]} (units of 1e-5)",
+        )
+        document.paragraph(_summary_lines(summaries[table]))
+
+
+def _published_column(tables: Mapping[str, pd.DataFrame]) -> str:
+    """What the paper's printed error column is, computed from its printed values."""
+    frame = pd.concat(tables.values(), ignore_index=True)
+    odd = frame[~published_error_consistent(frame)]
+    text = (
+        "The paper prints 100 (PMM − SVR) / PMM (in our convention that is the opposite sign "
+        "where PMM > 0, and sometimes with the true PMM value where the printed one is a "
+        "misprint); “paper error % (recomputed)” is its printed SVR value against its printed "
+        "PMM value in our convention."
+    )
+    if odd.empty:
+        return text
+    example = odd.iloc[0]
+    return text + (
+        f" ‡ {len(odd)} of the {len(frame)} printed errors ({', '.join(odd['coefficient'])}) "
+        "follow from no formula on the paper's printed values: e.g. "
+        f"{example['coefficient']}, PMM {example['pmm_paper']:.0f} and SVR "
+        f"{example['paper_svr']:.0f} give {abs(example['paper_recomputed_pct']):.2f} % in "
+        f"magnitude, printed {example['paper_error_pct']:g} %. The summaries quote both."
+    )
+
+
+def _training(document: Document, ship: Ship, figures: list[tuple[str, str]]) -> None:
+    document.heading(
+        "The training manoeuvres re-simulated: the paper's Figs. 1-3 and the turning circle"
+    )
+    sign = "opposite to" if ship.starboard_rudder_sign() < 0 else "the same as"
+    document.paragraph(
+        "Each figure: (a) the track, north (the initial heading) up and east to the right; "
+        "(b) heading; (c) rudder angle, drawn starboard positive (for this ship "
+        f"{sign} the sign of the model's δ, the Trial's delta column); (d) heading and (e) "
+        "position differences from the PMM (true) run, which zoom on what the tracks cannot "
+        "show. The PMM (true) line is wide and pale so that the identified models stay "
+        "visible on top of it."
+    )
+    for number, (path, label) in enumerate(figures, start=1):
+        source = f"the paper's Fig. {number}" if label.startswith("zigzag") else "no paper figure"
+        document.figure(
+            path,
+            f"the {manoeuvre_name(label)} of the training set ({source}): the PMM (true) "
+            "coefficients against the faithful and improved identifications",
+        )
 
 
 def _generalisation(
@@ -292,22 +422,26 @@ def _generalisation(
         "also predicts a 35 deg turn to the other side, a 25 deg turn, a 20/10 and "
         "a 30/30 zig-zag. Metric columns read PMM (true) → model."
     )
-    document.table(_unseen_rows(unseen))
-    for path, label in _unseen_figures(folder / "figures", ship, unseen):
-        document.figure(path, f"{label}: PMM (true) against the identified models")
+    document.table(_unseen_rows(unseen), "predictions of manoeuvres outside the training set")
+    for path, words in _unseen_figures(folder / "figures", ship, unseen):
+        document.figure(
+            path, f"the {words}, not in the training set: PMM (true) against the identified models"
+        )
 
 
 def _gap(document: Document, overall: pd.DataFrame, improved: IdentifiedCoefficients) -> None:
     rows = {row["source"]: row for _, row in overall.iterrows()}
-    paper, faithful = rows["paper (published)"], rows["faithful"]
+    paper, faithful = rows["paper (printed)"], rows["faithful"]
     document.heading("The gap between the paper and us")
     document.paragraph(
         f"The faithful pipeline lands where the paper did (median error "
-        f"{faithful['median error %']:.3g} % against the paper's {paper['median error %']:.3g} %; "
-        f"worst {faithful['worst error %']:.3g} % for {faithful['worst coefficient']}, the paper's "
-        f"worst {paper['worst error %']:.3g} % for {paper['worst coefficient']}). On clean data "
-        "that error is not unavoidable 'parameter drift': it is the O(h) truncation error of the "
-        "forward-difference accelerations at h = 0.5 s. " + _improved_sentence(improved)
+        f"{percent_text(faithful['median error %'])} against the paper's "
+        f"{percent_text(paper['median error %'])}; worst "
+        f"{percent_text(faithful['worst error %'])} for {faithful['worst coefficient']}, the "
+        f"paper's worst {percent_text(paper['worst error %'])} for {paper['worst coefficient']}). "
+        "On clean data that error is not unavoidable 'parameter drift': it is the O(h) "
+        "truncation error of the forward-difference accelerations at h = 0.5 s. "
+        + _improved_sentence(improved)
     )
 
 
@@ -319,32 +453,38 @@ def _improved_sentence(improved: IdentifiedCoefficients) -> str:
     text = (
         "With the same exact eps-SVR on smoothed accelerations (the improved pipeline's "
         f"regression, {improved.settings['derivative']}) the median error is "
-        f"{start['median_error_pct']:.3g} % and the worst {start['worst_error_pct']:.3g} % "
-        f"({start['worst']}). "
+        f"{percent_text(start['median_error_pct'])} and the worst "
+        f"{percent_text(start['worst_error_pct'])} ({start['worst']}). "
     )
     if refinement.get("accepted"):
         return text + (
             "The output-error refinement then takes the median to "
-            f"{end['median_error_pct']:.3g} % and the worst to {end['worst_error_pct']:.3g} % "
-            f"({end['worst']})."
+            f"{percent_text(end['median_error_pct'])} and the worst to "
+            f"{percent_text(end['worst_error_pct'])} ({end['worst']})."
         )
     return text + f"The output-error refinement was not kept: {refinement.get('message', '')}."
 
 
-def _largest_errors(uncertainty: Mapping[str, Any], count: int = 5) -> str:
-    """The ``count`` largest relative standard errors of an uncertainty document, as text."""
-    relative = uncertainty["relative_error_pct"]
-    ranked = sorted(relative, key=lambda name: -relative[name])[:count]
-    return ", ".join(f"{name} {relative[name]:.3g} %" for name in ranked)
-
-
-_STUDY_LABELS = {
-    "coef_median_pct": "coefficient median error (%)",
-    "coef_major_worst_pct": "worst major coefficient (%)",
-    "td_error_pct": "tactical diameter error (%)",
-    "overshoot_error_deg": "overshoot error (deg)",
-    "heading_rmse_deg": "heading RMSE (deg)",
+_STUDY_COLUMNS = {
+    "coef_median_pct": ("coefficient median error (%)", 2),
+    "coef_major_worst_pct": ("worst major coefficient (%)", 2),
+    "td_error_pct": ("tactical diameter error (%)", 3),
+    "overshoot_error_deg": ("overshoot error (deg)", 3),
+    "heading_rmse_deg": ("heading RMSE (deg)", 3),
 }
+
+
+def _study_table(summary: pd.DataFrame) -> pd.DataFrame:
+    """The study's summary for reading: one number format per column."""
+    shown = pd.DataFrame(
+        {"noise (%)": [fixed(100 * v, 1) for v in summary["level"]], "method": summary["method"]}
+    )
+    for column, (label, decimals) in _STUDY_COLUMNS.items():
+        shown[label] = [fixed(v, decimals) for v in summary[column]]
+    shown["diverged runs"] = [
+        f"{d} of {n}" for d, n in zip(summary["n_diverged"], summary["n_seeds"], strict=True)
+    ]
+    return shown
 
 
 def _noise_study(
@@ -366,30 +506,93 @@ def _noise_study(
         "force contribution is at least 10 % of the largest in their equation. The README "
         "quotes the 20-seed study over 0.5-2 % noise that chose the improved method."
     )
-    table = study.summary.rename(columns=_STUDY_LABELS)
-    table["noise (%)"] = 100 * table["level"]
-    table["diverged runs"] = [
-        f"{d} of {n}" for d, n in zip(table["n_diverged"], table["n_seeds"], strict=True)
-    ]
-    columns = ["noise (%)", "method", *_STUDY_LABELS.values(), "diverged runs"]
-    document.table(table[columns], floatfmt=".3g")
-    document.figure("figures/noise_study.png", "The small noise study (medians over seeds)")
-    if example is None:
-        return
-    uncertainty = example.diagnostics.get("uncertainty")
-    document.heading("How far to trust each coefficient: one noisy identification", level=3)
-    flagged = ", ".join(uncertainty["undetermined"]) if uncertainty else ""
-    document.paragraph(
-        f"The improved method on seed 0 at {100 * settings.study_levels[0]:g} % noise "
-        "(coefficients/noisy_improved.json). "
-        + (
-            "Standard errors are Gauss-Newton errors of the output-error fit; a coefficient "
-            "whose relative standard error exceeds 100 % is marked **undetermined** and should "
-            f"not be read as a result: {flagged or 'none here'}. The largest relative "
-            f"standard errors: {_largest_errors(uncertainty)}."
-            if uncertainty
-            else "Its refinement was not kept, so it carries no standard errors: "
-            + example.diagnostics.get("refinement", {}).get("message", "")
-        )
+    document.table(_study_table(study.summary), "the small noise study (medians over seeds)")
+    document.figure(
+        "figures/noise_study.png",
+        "the small noise study: each panel one error measure, one bar per method "
+        "(medians over seeds, log scale)",
     )
-    document.paragraph(example.to_markdown())
+    if example is not None:
+        _noisy_identification(document, settings, example)
+
+
+def _flag(relative: float, undetermined_above: float) -> str:
+    if relative > undetermined_above:
+        return "**undetermined**"
+    return "*uncertain*" if relative > UNCERTAIN_PCT else ""
+
+
+def _noisy_identification(
+    document: Document, settings: Settings, example: IdentifiedCoefficients
+) -> None:
+    document.heading("How far to trust each coefficient: one noisy identification", level=3)
+    where = (
+        f"The improved method on seed 0 at {100 * settings.study_levels[0]:g} % noise "
+        "(coefficients/noisy_improved.json)."
+    )
+    frame = example.to_frame()
+    uncertainty = example.diagnostics.get("uncertainty")
+    if not uncertainty:
+        reason = example.diagnostics.get("refinement", {}).get("message", "")
+        document.paragraph(
+            f"{where} Its refinement was not kept, so it carries no standard errors: {reason}"
+        )
+    else:
+        above = float(uncertainty["undetermined_above_pct"])
+        document.paragraph(f"{where} {_trust_text(frame, above)}")
+    for equation, table in zip(("X", "Y", "N"), TABLES, strict=True):
+        document.table(
+            _noisy_cells(frame[frame["equation"] == equation], uncertainty),
+            f"the noisy identification, {_TITLES[table]} (units of 1e-5)",
+        )
+
+
+def _noisy_cells(frame: pd.DataFrame, uncertainty: Mapping[str, Any] | None) -> pd.DataFrame:
+    """One equation of the noisy identification: values, true error and, with an uncertainty,
+    the standard error, the true error in standard errors and the graded flag."""
+    unit = 1e-5
+    shown = pd.DataFrame(
+        {
+            "coefficient": frame.index,
+            "true": [f"{v / unit:.0f}" for v in frame["reference"]],
+            "identified": [f"{v / unit:.2f}" for v in frame["identified"]],
+            "error %": [fixed(v, 2) for v in frame["rel_error_pct"]],
+        }
+    )
+    if uncertainty:
+        above = float(uncertainty["undetermined_above_pct"])
+        ratio = frame["abs_error"].abs() / frame["std_error"]
+        shown["std. error"] = [fixed(v / unit, 2) for v in frame["std_error"]]
+        shown["std. error %"] = [fixed(v, 1) for v in frame["rel_std_error_pct"]]
+        shown["|error| / std. error"] = [fixed(v, 2) for v in ratio]
+        shown["flag"] = [_flag(v, above) for v in frame["rel_std_error_pct"]]
+    return shown
+
+
+def _trust_text(frame: pd.DataFrame, undetermined_above: float) -> str:
+    """The graded flags and how the standard errors compare with the true errors."""
+    relative = frame["rel_std_error_pct"]
+    undetermined = list(frame.index[relative > undetermined_above])
+    uncertain = list(frame.index[(relative > UNCERTAIN_PCT) & (relative <= undetermined_above)])
+    within = int((frame["abs_error"].abs() <= 2 * frame["std_error"]).sum())
+    worst = frame["rel_error_pct"].abs().sort_values(ascending=False).index[:3]
+    largest = ", ".join(
+        f"{name} {percent_text(abs(frame.at[name, 'rel_error_pct']))} "
+        f"(standard error {percent_text(frame.at[name, 'rel_std_error_pct'])})"
+        for name in worst
+    )
+    expected = round(0.954 * len(frame))
+    return (
+        "Standard errors are Gauss-Newton errors of the output-error fit, relative to the "
+        f"identified value. A coefficient whose relative standard error exceeds "
+        f"{undetermined_above:g} % is **undetermined**: {_names(undetermined)}; above "
+        f"{UNCERTAIN_PCT:g} % *uncertain*: {_names(uncertain)}. Neither should be read as a "
+        "result. The true coefficients are known here, so the standard errors can be checked: "
+        f"the true error lies within two standard errors for {within} of the {len(frame)} "
+        f"coefficients (about {expected} if the standard errors are right and the errors "
+        f"normal). The largest true errors: {largest}. {_SIGNS}"
+    )
+
+
+def _names(names: Sequence[str]) -> str:
+    return ", ".join(names) if names else "none"
