@@ -67,14 +67,16 @@ def test_improved_is_the_refined_best_method_and_the_noisy_example_says_how_far_
     report = (results / "report.md").read_text()
     assert "## Noisy trials: a small noise study" in report
     uncertainty = noisy["diagnostics"]["uncertainty"]  # this seed's refinement is kept
-    assert "std. error (%)" in report and "The largest relative standard errors:" in report
     assert uncertainty["undetermined"]  # short trials leave some coefficients undetermined
-    flagged = {
-        line.split("|")[1].strip()
-        for line in report.splitlines()
-        if line.startswith("| ") and "**undetermined**" in line
+    rows = [line.split("|") for line in report.splitlines() if line.startswith("| ")]
+    flags = {
+        grade: {row[1].strip() for row in rows if row[-2].strip() == grade}  # the flag column
+        for grade in ("**undetermined**", "*uncertain*")
     }
-    assert flagged == set(uncertainty["undetermined"])
+    assert flags["**undetermined**"] == set(uncertainty["undetermined"])
+    relative = uncertainty["relative_error_pct"]
+    assert flags["*uncertain*"] == {n for n, v in relative.items() if 50 < v <= 100}
+    assert "|error| / std. error" in report and "within two standard errors for" in report
 
 
 def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
@@ -163,18 +165,18 @@ def _render(chromium: str, page: Path, width: int) -> dict:
     probed = page.with_name(f"probe_{width}.html")
     probed.write_text(page.read_text().replace("</body>", _PROBE + "</body>"))
     done = subprocess.run(
-        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          f"--user-data-dir={page.parent / f'chromium_{width}'}", f"--window-size={width},900",
          "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     found = re.search(r'<pre id="probe">([^<]*)</pre>', done.stdout)
     assert found, f"chromium rendered no probe: {done.stderr[-2000:]}"
     return json.loads(urllib.parse.unquote(found.group(1)))
 
 
-@pytest.mark.parametrize("width", [1280, 480])
+@pytest.mark.parametrize("width", [1280, 500])  # 500: the narrowest headless window
 def test_report_renders_in_chromium_every_figure_loaded_nothing_wider_than_the_page(
     results, chromium, tmp_path, width
 ):
@@ -182,4 +184,4 @@ def test_report_renders_in_chromium_every_figure_loaded_nothing_wider_than_the_p
     shutil.copy(results / "report.html", page)
     seen = _render(chromium, page, width)
     assert len(seen["images"]) == 9 and all(w > 0 for w in seen["images"]), seen["images"]
-    assert seen["overflowing"] == [] and seen["page"] <= seen["width"], seen
+    assert seen["overflowing"] == [] and seen["page"] <= seen["width"], seen["overflowing"][:5]

@@ -35,8 +35,10 @@ _STYLES: tuple[dict[str, Any], ...] = (
     {"color": "tab:green", "linestyle": "-.", "linewidth": 1.4},
     {"color": "tab:purple", "linestyle": (0, (5, 1, 1, 1)), "linewidth": 1.4},
 )
-"""Line styles: the first trial (the reference) wide and pale so that the others stay visible
-on top of it; the others in distinct colours and dash patterns."""
+"""Line styles of compared trials: the first (the reference) wide and pale so that the others
+stay visible on top of it; the others in distinct colours and dash patterns."""
+_SINGLE: dict[str, Any] = {"color": "tab:blue", "linestyle": "-", "linewidth": 1.8}
+"""Line style of a trial drawn alone."""
 
 TO_SCALE_RATIO = 3.0
 """A track is drawn to scale when its east and north extents differ by at most this factor;
@@ -125,7 +127,7 @@ def trial_figure(
     time_axes += [fig.add_subplot(grid[i, 1], sharex=time_axes[0]) for i in range(1, rows)]
     sign, rudder_title = _rudder_label(ship)
     for i, (trial, label) in enumerate(zip(trials, labels, strict=True)):
-        style = _style(i)
+        style = _style(i) if compare else _SINGLE
         track_ax.plot(trial.y, trial.x, label=label, **style)
         time_axes[0].plot(trial.t, np.degrees(trial.psi), **style)
         time_axes[1].plot(trial.t, np.degrees(sign * trial.delta), **style)
