@@ -165,10 +165,11 @@ def _render(chromium: str, page: Path, width: int) -> dict:
     probed = page.with_name(f"probe_{width}.html")
     probed.write_text(page.read_text().replace("</body>", _PROBE + "</body>"))
     done = subprocess.run(
-        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         f"--user-data-dir={page.parent / f'chromium_{width}'}", f"--window-size={width},900",
-         "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
+        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+         "--no-first-run", "--disable-background-networking", "--disable-component-update",
+         "--disable-sync", f"--user-data-dir={page.parent / f'chromium_{width}'}",
+         f"--window-size={width},900", "--virtual-time-budget=10000", "--dump-dom",
+         probed.as_uri()],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     found = re.search(r'<pre id="probe">([^<]*)</pre>', done.stdout)
