@@ -115,5 +115,5 @@ def test_noisy_identification_grades_standard_errors_and_checks_them_against_the
     assert "**undetermined**: Yvdd;" in text and "*uncertain*: Y0uu, N0uu." in text
     # true errors are 10 % of the value: within two standard errors only where those are >= 5 %
     assert "within two standard errors for 4 of the 40" in text
-    ratio = cells.set_index("coefficient").loc["Yv", "|error| / std. error"]
+    ratio = cells.set_index("coefficient").loc["Yv", "error in std. errors"]
     assert float(ratio) == pytest.approx(10 / 1.1 / 1.0, rel=1e-3)

@@ -76,7 +76,7 @@ def test_improved_is_the_refined_best_method_and_the_noisy_example_says_how_far_
     assert flags["**undetermined**"] == set(uncertainty["undetermined"])
     relative = uncertainty["relative_error_pct"]
     assert flags["*uncertain*"] == {n for n, v in relative.items() if 50 < v <= 100}
-    assert "|error| / std. error" in report and "within two standard errors for" in report
+    assert "error in std. errors" in report and "within two standard errors for" in report
 
 
 def test_tables_hold_all_coefficients_paper_values_and_improvement(results):

@@ -62,23 +62,38 @@ def _hull_outlines(trial: Trial, length: float, count: int) -> list[np.ndarray]:
     return outlines
 
 
-def _fit_track(ax: Axes, trials: Sequence[Trial], ship: Ship | None) -> None:
-    """Limits fitted to the tracks with a 5 % margin; to scale (with ship outlines) when the
-    track is not much longer one way than the other."""
-    east = np.concatenate([t.y for t in trials])
-    north = np.concatenate([t.x for t in trials])
-    spans = [max(float(np.ptp(v)), 1.0) for v in (east, north)]
-    margins = [0.05 * span for span in spans]
-    ax.set_xlim(east.min() - margins[0], east.max() + margins[0])
-    ax.set_ylim(north.min() - margins[1], north.max() + margins[1])
-    if max(spans) / min(spans) <= TO_SCALE_RATIO:
+def _to_scale(trials: Sequence[Trial]) -> bool:
+    """Whether the tracks' east and north extents differ by at most :data:`TO_SCALE_RATIO`."""
+    spans = [max(float(np.ptp(np.concatenate(c))), 1.0) for c in _tracks(trials)]
+    return max(spans) / min(spans) <= TO_SCALE_RATIO
+
+
+def _tracks(trials: Sequence[Trial]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """East (y) and north (x) coordinates of every trial, m."""
+    return [t.y for t in trials], [t.x for t in trials]
+
+
+def _limits(coordinates: list[np.ndarray]) -> tuple[float, float]:
+    """The range of the coordinates (m) with a 5 % margin each side."""
+    values = np.concatenate(coordinates)
+    margin = 0.05 * max(float(np.ptp(values)), 1.0)
+    return float(values.min()) - margin, float(values.max()) + margin
+
+
+def _fit_track(ax: Axes, trials: Sequence[Trial], ship: Ship | None, to_scale: bool) -> None:
+    """Limits fitted to the tracks with a 5 % margin; drawn to scale, with ship outlines, when
+    ``to_scale``."""
+    east, north = _tracks(trials)
+    if to_scale:
         ax.set_aspect("equal", adjustable="box")
         ax.set_title("(a) Track (to scale)")
-        if ship is not None:
-            for outline in _hull_outlines(trials[0], ship.L, count=9):
-                ax.fill(*outline.T, facecolor="none", edgecolor="0.35", linewidth=0.8)
+        for outline in _hull_outlines(trials[0], ship.L, count=9) if ship else []:
+            ax.fill(*outline.T, facecolor="none", edgecolor="0.35", linewidth=0.8)
+            east, north = [*east, outline[:, 0]], [*north, outline[:, 1]]
     else:
         ax.set_title("(a) Track (east and north not to the same scale)")
+    ax.set_xlim(*_limits(east))
+    ax.set_ylim(*_limits(north))
 
 
 def _rudder_label(ship: Ship | None) -> tuple[float, str]:
@@ -86,8 +101,7 @@ def _rudder_label(ship: Ship | None) -> tuple[float, str]:
     if ship is None:
         return 1.0, "(c) Rudder angle δ (model sign)"
     sign = ship.starboard_rudder_sign()
-    relation = "the opposite of" if sign < 0 else "the same as"
-    return sign, f"(c) Rudder angle, starboard positive ({relation} the model's δ)"
+    return sign, f"(c) Rudder angle, starboard positive (= {'−' if sign < 0 else ''}model δ)"
 
 
 def trial_figure(
@@ -121,7 +135,8 @@ def trial_figure(
     compare = len(trials) > 1
     rows = 4 if compare else 2
     fig = plt.figure(figsize=(12, 8.5 if compare else 5.5), layout="constrained")
-    grid = fig.add_gridspec(rows, 2, width_ratios=(1, 1.25))
+    to_scale = _to_scale(trials)
+    grid = fig.add_gridspec(rows, 2, width_ratios=(1.2, 1) if to_scale else (1, 1.25))
     track_ax = fig.add_subplot(grid[:, 0])
     time_axes = [fig.add_subplot(grid[0, 1])]
     time_axes += [fig.add_subplot(grid[i, 1], sharex=time_axes[0]) for i in range(1, rows)]
@@ -131,7 +146,7 @@ def trial_figure(
         track_ax.plot(trial.y, trial.x, label=label, **style)
         time_axes[0].plot(trial.t, np.degrees(trial.psi), **style)
         time_axes[1].plot(trial.t, np.degrees(sign * trial.delta), **style)
-    _fit_track(track_ax, trials, ship)
+    _fit_track(track_ax, trials, ship, to_scale)
     track_ax.set(xlabel="y, east (to starboard) (m)", ylabel="x, north (initial heading) (m)")
     time_axes[0].set(ylabel="ψ (deg)", title="(b) Heading ψ")
     time_axes[1].set(ylabel="rudder (deg)", title=rudder_title)

@@ -24,7 +24,8 @@ body { font-family: system-ui, sans-serif; max-width: 72rem; margin: 2rem auto; 
        line-height: 1.45; color: #222; overflow-wrap: break-word; }
 .scroll { overflow-x: auto; max-width: 100%; margin: 0.5rem 0 1rem; }
 table { border-collapse: collapse; font-size: 0.9rem; }
-th, td { border: 1px solid #ccc; padding: 0.25rem 0.5rem; text-align: right; white-space: nowrap; }
+th, td { border: 1px solid #ccc; padding: 0.25rem 0.5rem; text-align: right; }
+td { white-space: nowrap; }
 th:first-child, td:first-child { text-align: left; }
 thead { background: #f2f2f2; }
 img { max-width: 100%; height: auto; }

@@ -268,13 +268,18 @@ def _failures(assessments: Mapping[str, list[Assessment]]) -> str:
     return " ".join(sentences)
 
 
+def _derivative_name(setting: Any) -> str:
+    """The derivative estimator's name without its parameters (``kalman(...)`` -> kalman)."""
+    return str(setting).split("(")[0]
+
+
 def _pipeline_table(results: Mapping[str, IdentifiedCoefficients]) -> pd.DataFrame:
     return pd.DataFrame(
         [
             {
                 "pipeline": name,
                 "method": r.method,
-                "derivative": r.settings["derivative"],
+                "derivative": _derivative_name(r.settings["derivative"]),
                 "C": _setting(r.settings["C"]),
                 "epsilon": _setting(r.settings["epsilon"]),
             }
@@ -408,8 +413,8 @@ def _training(document: Document, ship: Ship, figures: list[tuple[str, str]]) ->
         source = f"the paper's Fig. {number}" if label.startswith("zigzag") else "no paper figure"
         document.figure(
             path,
-            f"the {manoeuvre_name(label)} of the training set ({source}): the PMM (true) "
-            "coefficients against the faithful and improved identifications",
+            f"the {manoeuvre_name(label)} (training set; {source}): PMM (true) coefficients "
+            "against the faithful and improved identifications",
         )
 
 
@@ -452,7 +457,7 @@ def _improved_sentence(improved: IdentifiedCoefficients) -> str:
     end = improved.summary()
     text = (
         "With the same exact eps-SVR on smoothed accelerations (the improved pipeline's "
-        f"regression, {improved.settings['derivative']}) the median error is "
+        f"regression, {_derivative_name(improved.settings['derivative'])}) the median error is "
         f"{percent_text(start['median_error_pct'])} and the worst "
         f"{percent_text(start['worst_error_pct'])} ({start['worst']}). "
     )
@@ -549,7 +554,7 @@ def _noisy_identification(
 
 def _noisy_cells(frame: pd.DataFrame, uncertainty: Mapping[str, Any] | None) -> pd.DataFrame:
     """One equation of the noisy identification: values, true error and, with an uncertainty,
-    the standard error, the true error in standard errors and the graded flag."""
+    the standard error, the true error in standard errors (absolute) and the graded flag."""
     unit = 1e-5
     shown = pd.DataFrame(
         {
@@ -564,7 +569,7 @@ def _noisy_cells(frame: pd.DataFrame, uncertainty: Mapping[str, Any] | None) -> 
         ratio = frame["abs_error"].abs() / frame["std_error"]
         shown["std. error"] = [fixed(v / unit, 2) for v in frame["std_error"]]
         shown["std. error %"] = [fixed(v, 1) for v in frame["rel_std_error_pct"]]
-        shown["|error| / std. error"] = [fixed(v, 2) for v in ratio]
+        shown["error in std. errors"] = [fixed(v, 2) for v in ratio]
         shown["flag"] = [_flag(v, above) for v in frame["rel_std_error_pct"]]
     return shown
 
@@ -590,7 +595,8 @@ def _trust_text(frame: pd.DataFrame, undetermined_above: float) -> str:
         "result. The true coefficients are known here, so the standard errors can be checked: "
         f"the true error lies within two standard errors for {within} of the {len(frame)} "
         f"coefficients (about {expected} if the standard errors are right and the errors "
-        f"normal). The largest true errors: {largest}. {_SIGNS}"
+        f"normal); “error in std. errors” is |identified − true| / standard error. The largest "
+        f"true errors: {largest}. {_SIGNS}"
     )
 
 
