@@ -16,6 +16,7 @@ from shipid.report.writing import (
     percent_text,
 )
 from shipid.report.writing import _noisy_cells as noisy_cells
+from shipid.report.writing import _setting as setting
 from shipid.report.writing import _trust_text as trust_text
 from shipid.terms import COEFFICIENT_NAMES
 
@@ -117,3 +118,8 @@ def test_noisy_identification_grades_standard_errors_and_checks_them_against_the
     assert "within two standard errors for 4 of the 40" in text
     ratio = cells.set_index("coefficient").loc["Yv", "error in std. errors"]
     assert float(ratio) == pytest.approx(10 / 1.1 / 1.0, rel=1e-3)
+
+
+def test_hyperparameters_read_as_powers_of_ten():
+    assert setting(1e8) == "1e8" and setting(0.0) == "0" and setting(2.5) == "2.5"
+    assert setting({"X": 1e3, "Y": 1e-10}) == "X: 1e3, Y: 1e-10"

@@ -245,9 +245,13 @@ def _assessment_table(assessments: Mapping[str, list[Assessment]], length: float
 
 
 def _setting(value: Any) -> str:
-    """A hyperparameter for display: one number, or one per equation."""
+    """A hyperparameter for display: one number, or one per equation; powers of ten from 1e3
+    (and below 1e-3) as 1e8."""
     if isinstance(value, Mapping):
-        return ", ".join(f"{eq}: {v:g}" for eq, v in value.items())
+        return ", ".join(f"{eq}: {_setting(v)}" for eq, v in value.items())
+    exponent = math.log10(value) if value > 0 else 0.0
+    if exponent.is_integer() and abs(exponent) >= 3:
+        return f"1e{exponent:.0f}"
     return f"{value:g}"
 
 
