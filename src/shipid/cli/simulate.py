@@ -228,9 +228,7 @@ def simulate_command(
     if noise_model is not None:
         trial = noise_model.apply(trial, seed=seed)
     figure = (
-        trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship_length=loaded.L)
-        if plot
-        else None
+        trial_figure([trial], title=f"{loaded.name}: {plan.label}", ship=loaded) if plot else None
     )
     with atomic_outputs(*([out, plot] if plot else [out])) as temporaries:
         trial.write(temporaries[0])
