@@ -140,14 +140,14 @@ def case_document(result: CaseResult) -> Document:
     if case.description:
         doc.paragraph(case.description)
     doc.heading("1. Data")
-    doc.table(_data_table(result))
+    doc.table(_data_table(result), "the trials, their role and approach speed (full scale)")
     doc.heading("2. Identification")
     doc.paragraph(
         f"Trained on {', '.join(case.train)} ({len(result.training)} trials); "
         f"model {case.ship.model.describe()}; accelerations by `{case.derivative}`, "
         f"regression `{case.method}`, each trial primed about its own approach speed.  " + case.why
     )
-    doc.table(_checks_table(result), floatfmt=".4g")
+    doc.table(_checks_table(result), "physical sign checks of the identified model")
     doc.paragraph(
         "Physical sign checks (see `shipid.identification.checks`): a failed check is "
         "reported, not corrected."
@@ -161,7 +161,9 @@ def case_document(result: CaseResult) -> Document:
         "lengths L, speed loss in percentage points, overshoots in degrees.  Heading RMSE is "
         "over the first 360 deg of a turn and the whole record of a zig-zag."
     )
-    doc.table(_summary_table(result), floatfmt=".3g")
+    doc.table(
+        _summary_table(result), "every trial not trained on: measured, predicted and the error"
+    )
     outside = [(c.name, m) for c in result.predictions for m in c.outside_training]
     if outside:
         doc.paragraph(
@@ -173,10 +175,10 @@ def case_document(result: CaseResult) -> Document:
         doc.heading("4. Against the published anchor")
         doc.paragraph(_anchor_text(result))
     doc.heading("Figures")
-    for k, c in enumerate(result.predictions, start=1):
+    for c in result.predictions:
         doc.figure(
             f"figures/{c.name}.png",
-            f"Figure {k}: {c.name}, measured (black) and predicted (red, dashed).",
+            f"{c.name} ({c.kind}): measured (black) and predicted (red, dashed)",
         )
     return doc
 
