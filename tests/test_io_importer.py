@@ -263,7 +263,7 @@ def test_yaw_rate_in_degrees_declared_radians(tmp_path):
 
 def test_yaw_rate_disagreeing_warns(tmp_path):
     columns = source_columns(zigzag())
-    columns["R"] = 0.5 * columns["R"]
+    columns["R"] = 0.7 * columns["R"]  # within the readers' [1/2, 2], beyond 25 %
     with pytest.warns(TrialConsistencyWarning, match="channel 'r' disagrees with dpsi/dt"):
         _import(tmp_path, columns)
 

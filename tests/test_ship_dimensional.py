@@ -16,6 +16,8 @@ def _packaged(name: str) -> str:
 
 
 KVLCC2 = _packaged("kvlcc2")
+MODEL_LINE = next(line for line in KVLCC2.splitlines() if line.startswith("model ="))
+KVLCC2_40 = KVLCC2.replace(MODEL_LINE, 'model = "abkowitz-40"')
 MARINER = _packaged("mariner")
 
 # A small made-up ship for the conversions, computed by hand below:
@@ -65,7 +67,7 @@ def test_kvlcc2_prime_masses_match_the_hand_computed_values():
     assert (ship.L, ship.U0, ship.rudder.max_angle) == (320.0, 7.97, pytest.approx(np.radians(35)))
     assert ship.rudder.max_rate == pytest.approx(np.radians(2.34))
     assert ship.starboard_rudder_sign() == -1.0
-    assert ship.model.name == "abkowitz-40"
+    assert ship.model.name == "abkowitz-reference"
 
 
 def test_small_ship_conversions_by_hand():
@@ -181,8 +183,8 @@ def _without(text: str, line: str) -> str:
             lambda s: s.replace("starboard_sign = -1", "#"),
             "give [rudder] starboard_sign (1 or -1",
         ),
-        (lambda s: s.replace('model = "abkowitz-40"', 'model = ""'), "unknown model ''"),
-        (lambda s: s.replace('model = "abkowitz-40"', "model = 40"), "model must be a name"),
+        (lambda s: s.replace(MODEL_LINE, 'model = ""'), "unknown model ''"),
+        (lambda s: s.replace(MODEL_LINE, "model = 40"), "model must be a name"),
         (lambda s: s + "\n[coefficients]\nNd = -1e-3\n", "missing key(s) in [coefficients]: Xu"),
         (lambda s: s.replace("rho = 1025.0", 'rho = "sea"'), "mass.rho must be a finite number"),
     ],
@@ -219,7 +221,7 @@ def test_bad_prime_inputs_name_the_key(edit, message):
 
 
 def test_ship_without_coefficients_refuses_to_simulate_but_takes_a_full_set(mariner):
-    kvlcc2 = load_ship("kvlcc2")
+    kvlcc2 = parse_ship(KVLCC2_40, "kvlcc2 with the 40-term model")
     assert not kvlcc2.has_coefficients and dict(kvlcc2.coefficients) == {}
     expected = "ship 'KVLCC2' has no coefficients; identify them or give --coefficients"
     with pytest.raises(InputError, match=expected):
@@ -246,11 +248,11 @@ def test_simulate_cli_on_a_ship_without_coefficients_exits_2_and_writes_nothing(
 
 
 def test_model_key_selects_the_model():
-    chosen = parse_ship(KVLCC2.replace('"abkowitz-40"', '"abkowitz-reference"')).model
-    assert chosen.name == "abkowitz-reference"
-    assert parse_ship(KVLCC2.replace('model = "abkowitz-40"\n', "")).model.name == "abkowitz-40"
+    assert parse_ship(KVLCC2).model.name == "abkowitz-reference"
+    assert parse_ship(KVLCC2_40).model.name == "abkowitz-40"
+    assert parse_ship(KVLCC2.replace(MODEL_LINE, "")).model.name == "abkowitz-40"  # default
     with pytest.raises(InputError, match="unknown model 'abkowitz-thrust'"):
-        parse_ship(KVLCC2.replace('"abkowitz-40"', '"abkowitz-thrust"'))
+        parse_ship(KVLCC2.replace(MODEL_LINE, 'model = "abkowitz-thrust"'))
 
 
 def test_starboard_sign_without_file_value_or_nd_is_an_error(mariner):
@@ -266,5 +268,6 @@ def test_simulate_cli_names_a_partial_coefficient_file(tmp_path):
     result = CliRunner().invoke(app, [*args, "--out", str(out)])
     assert result.exit_code == 2
     message = " ".join(result.stderr.split())  # the console wraps long lines
-    assert f"{partial}: ship 'KVLCC2' has no coefficients of its own" in message
+    assert f"{partial}: coefficient(s) missing: Xu, Xuu" in message
+    assert "give all 39" in message  # the KVLCC2's model
     assert not out.exists()

@@ -62,6 +62,7 @@ from shipid.identification.fit import subset_regression
 from shipid.identification.refine import refine
 from shipid.identification.uncertainty import attach, gauss_newton
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
+from shipid.model import Model
 from shipid.noise import NoiseModel
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
@@ -391,11 +392,14 @@ def cell_key(ship: Ship, level: float, seed: int, spec: MethodSpec, settings: St
 
 
 def _ship_document(ship: Ship) -> dict[str, Any]:
-    """The ship's fields as plain JSON types (mappings and the rudder limits as dicts)."""
+    """The ship's fields as plain JSON types (mappings and the rudder limits as dicts, the
+    model as its spec)."""
     document: dict[str, Any] = {}
     for item in fields(ship):
         value = getattr(ship, item.name)
-        if isinstance(value, Mapping):
+        if isinstance(value, Model):
+            value = value.to_spec()
+        elif isinstance(value, Mapping):
             value = dict(value)
         elif hasattr(value, "__dataclass_fields__"):
             value = {f.name: getattr(value, f.name) for f in fields(value)}
