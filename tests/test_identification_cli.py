@@ -112,6 +112,8 @@ def _bad_trial(folder, column, transform):
         (["--derivative", "savgol", "--savgol-window", "4"], "savgol window"),
         (["--method", "ols", "--search"], "--search tunes C and epsilon"),
         (["--ship", "titanic"], "titanic"),
+        (["--noise-sigma", "psi=0.1deg"], "--noise-sigma applies to --derivative kalman"),
+        (["--derivative", "kalman", "--noise-sigma", "psi=0.1grad"], "unit of rad, deg"),
     ],
 )
 def test_bad_options_exit_2_writing_nothing(trial_files, tmp_path, extra, message):
@@ -150,3 +152,22 @@ def test_bad_paths_exit_2_writing_nothing(trial_files, tmp_path):
         assert result.exit_code == 2, result.output
         assert message in said(result)
         assert not out.exists()
+
+
+def test_given_noise_levels_reach_the_kalman_smoother(trial_files, tmp_path):
+    out = tmp_path / "c.json"
+    result = run(
+        *trial_files,
+        "--method",
+        "ols",
+        "--derivative",
+        "kalman",
+        "--out",
+        out,
+        "--noise-sigma",
+        "psi=0.01deg,x=0.02m",
+    )
+    assert result.exit_code == 0, result.output
+    derivative = json.loads(out.read_text())["settings"]["derivative"]
+    psi = float(np.radians(0.01))
+    assert derivative == f"kalman(sigma={ {'psi': psi, 'x': 0.02} }, trim=2)"

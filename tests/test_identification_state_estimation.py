@@ -87,3 +87,12 @@ def test_given_sigma_is_used_and_bad_settings_are_input_errors():
     for options in ({"sigma": {"w": 1.0}}, {"sigma": {"u": -1.0}}, {"trim": -1}):
         with pytest.raises(InputError):
             derivative_estimator("kalman", **options)
+
+
+def test_noise_of_a_quantised_record_is_its_rounding_not_zero():
+    # a track printed to 10 m (as MARIN's positions above 1000 m): most third differences are
+    # exactly zero, so their median is; the level must be that of the rounding (q / sqrt(12))
+    t = np.arange(4000) * 0.135
+    track = 8.0 * t + 50 * np.sin(t / 60)
+    level = noise_sigma(np.round(track, -1))
+    assert 0.3 * 10 / np.sqrt(12) < level < 2 * 10 / np.sqrt(12)

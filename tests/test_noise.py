@@ -64,3 +64,21 @@ def test_bad_models_and_seeds(clean):
         NoiseModel(sigma={"x": -1.0})
     with pytest.raises(InputError, match="seed must be an integer"):
         parse_noise("sensor").apply(clean, seed=1.5)
+
+
+def test_noise_sigma_spec_converts_units_and_names_mistakes():
+    from shipid.noise import parse_noise_sigma
+
+    sigma = parse_noise_sigma("psi=0.1deg, r=0.02deg/s, x=0.5m, u=0.01")
+    assert sigma == pytest.approx(
+        {"psi": np.radians(0.1), "r": np.radians(0.02), "x": 0.5, "u": 0.01}
+    )
+    for spec, message in [
+        ("q=1", "channel of x, y, u, v, psi, r"),
+        ("psi=0.1grad", "unit of rad, deg"),
+        ("psi=-1deg", "positive"),
+        ("psi=1,psi=2", "each channel once"),
+        (" , ", "at least one"),
+    ]:
+        with pytest.raises(InputError, match=message):
+            parse_noise_sigma(spec)

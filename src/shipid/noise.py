@@ -126,3 +126,51 @@ def parse_noise(spec: str) -> NoiseModel:
     if name in ("sensor", "sensor+drift") and not argument:
         return NoiseModel(sigma=SENSOR, drift=SENSOR_DRIFT if name == "sensor+drift" else {})
     raise InputError(f"unknown noise spec {spec!r}; use relative:K, sensor or sensor+drift")
+
+
+_SIGMA_UNITS: dict[str, dict[str, float]] = {
+    "x": {"m": 1.0},
+    "y": {"m": 1.0},
+    "u": {"m/s": 1.0},
+    "v": {"m/s": 1.0},
+    "psi": {"rad": 1.0, "deg": math.pi / 180},
+    "r": {"rad/s": 1.0, "deg/s": math.pi / 180},
+}
+"""Channels whose noise level can be given, and the units each accepts (factor to SI)."""
+
+
+def parse_noise_sigma(spec: str) -> dict[str, float]:
+    """Per-channel noise standard deviations from ``psi=0.1deg,r=0.02deg/s,x=0.5m`` (SI out).
+
+    A number without a unit is SI (m, m/s, rad, rad/s).  Channels: x, y, u, v, psi, r.
+
+    >>> parse_noise_sigma("psi=0.1deg, x=0.5")["x"]
+    0.5
+    """
+    sigma: dict[str, float] = {}
+    for item in filter(None, (part.strip() for part in spec.split(","))):
+        channel, equals, text = item.partition("=")
+        channel = channel.strip()
+        if not equals or channel not in _SIGMA_UNITS:
+            raise InputError(
+                f"noise sigma {item!r}: expected CHANNEL=VALUE[UNIT] with a channel of "
+                f"{', '.join(_SIGMA_UNITS)}"
+            )
+        number = text.strip()
+        unit = next(
+            (u for u in sorted(_SIGMA_UNITS[channel], key=len, reverse=True) if number.endswith(u)),
+            "",
+        )
+        try:
+            value = float(number.removesuffix(unit)) * _SIGMA_UNITS[channel].get(unit, 1.0)
+        except ValueError:
+            units = ", ".join(_SIGMA_UNITS[channel])
+            raise InputError(
+                f"noise sigma {item!r}: not a number with a unit of {units} (or none: SI)"
+            ) from None
+        if not (math.isfinite(value) and value > 0) or channel in sigma:
+            raise InputError(f"noise sigma {item!r}: give each channel once, a positive value")
+        sigma[channel] = value
+    if not sigma:
+        raise InputError("noise sigma: give at least one CHANNEL=VALUE")
+    return sigma

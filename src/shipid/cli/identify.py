@@ -89,6 +89,14 @@ def identify_command(
     seed: Annotated[
         int | None, typer.Option(help="--refine only: seed of the bootstrap [default: 0].")
     ] = None,
+    noise_sigma: Annotated[
+        str | None,
+        typer.Option(
+            help="Known noise levels, e.g. psi=0.1deg,r=0.02deg/s,x=0.5m,u=0.01m/s (channels "
+            "x, y, u, v, psi, r; no unit: SI), for --derivative kalman and --refine; the "
+            "channels not given are estimated from the trials."
+        ),
+    ] = None,
 ) -> None:
     """Identify the 40 Abkowitz coefficients from trials (SI units, radians).
 
@@ -108,6 +116,7 @@ def identify_command(
     from shipid.identification.estimators import check_non_negative, check_positive
     from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
     from shipid.identification.regression import check_identifiable
+    from shipid.noise import parse_noise_sigma
     from shipid.ship import load_ship
     from shipid.terms import EQUATIONS
     from shipid.trial import Trial
@@ -131,14 +140,19 @@ def identify_command(
     ]
     if given and not refine:
         raise InputError(f"{', '.join(given)} apply only with --refine: add --refine or drop them")
+    sigma = {} if noise_sigma is None else parse_noise_sigma(noise_sigma)
+    if sigma and not (refine or derivative.value == "kalman"):
+        raise InputError("--noise-sigma applies to --derivative kalman and to --refine")
     refine_options = RefineOptions(
-        60.0 if segment is None else segment, bootstrap or 0, seed or 0, n_jobs
+        60.0 if segment is None else segment, bootstrap or 0, seed or 0, n_jobs, sigma
     )
     if refine:
         refine_options.check(len(trial_files))
-    options = (
+    options: dict[str, object] = (
         {"window": savgol_window, "order": savgol_order} if derivative_name == "savgol" else {}
     )
+    if derivative_name == "kalman" and sigma:
+        options["sigma"] = sigma
     estimator = derivative_estimator(derivative_name, **options)
     loaded = load_ship(ship)
     trials = [Trial.read(path) for path in trial_files]

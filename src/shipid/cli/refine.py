@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,12 +22,14 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class RefineOptions:
-    """``--segment`` (s), ``--bootstrap`` (resamples), ``--seed`` and ``--n-jobs``."""
+    """``--segment`` (s), ``--bootstrap`` (resamples), ``--seed``, ``--n-jobs`` and the noise
+    levels of ``--noise-sigma`` (SI, by channel; the rest estimated from the trials)."""
 
     segment: float
     n_bootstrap: int
     seed: int
     n_jobs: int
+    noise: Mapping[str, float] = field(default_factory=dict)
 
     def check(self, n_trials: int) -> None:
         """Raise :class:`InputError` on a bad option, before any work is done."""
@@ -68,6 +70,7 @@ def refine_and_report(
                 regress=regress,
                 basis=basis,
                 segment=options.segment,
+                noise=options.noise or None,
                 progress=report,
             )
         except InputError as error:

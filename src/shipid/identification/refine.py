@@ -420,10 +420,12 @@ def _check_blow_up(out: NDArray[np.float64], speed: float, names: Sequence[str])
 
 
 def _noise_row(trial: Trial, noise: Mapping[str, float] | None) -> NDArray[np.float64]:
-    levels = estimate_noise(trial) if noise is None else dict(noise)
-    missing = [c for c in CHANNELS if c not in levels]
-    if missing:
-        raise InputError(f"noise levels lack channel(s) {', '.join(missing)}")
+    """The noise level of each channel (SI): given in ``noise``, else estimated."""
+    unknown = sorted(set(noise or {}) - set(CHANNELS))
+    if unknown:
+        raise InputError(f"noise levels for unknown channel(s) {', '.join(unknown)}")
+    given = dict(noise or {})
+    levels = given if set(given) >= set(CHANNELS) else {**estimate_noise(trial), **given}
     row = np.array([float(levels[c]) for c in CHANNELS])
     if not np.all(np.isfinite(row) & (row > 0)):
         raise InputError("noise levels must be positive and finite")
@@ -620,7 +622,7 @@ def refine(
     segment : float
         Shooting segment length, s.
     noise : mapping of channel to sigma (SI units), optional
-        Noise levels of :data:`CHANNELS`; estimated per trial when omitted.
+        Noise levels of some or all of :data:`CHANNELS`; the others estimated per trial.
     continuity : float
         Weight of the segment continuity defects (see :class:`OutputErrorProblem`).
     max_evaluations : int

@@ -128,12 +128,18 @@ def noise_sigma(signal: NDArray[np.float64]) -> float:
     -------
     float
         ``1.4826 median|D^3 z - median D^3 z| / sqrt(20)``, units of the signal; floored at
-        1e-12 times the signal's RMS so that a clean record still gives a proper filter.
+        1e-12 times the signal's RMS so that a clean record still gives a proper filter.  A
+        quantised record (values printed to a few digits: more than half of the third
+        differences exactly zero, so their median says nothing) gives the RMS of the third
+        differences over sqrt(20) instead: the level of its rounding error.
     """
     third = np.diff(signal, n=3)
-    mad = float(np.median(np.abs(third - np.median(third))))
+    if np.mean(third == 0.0) > 0.5:
+        spread = float(np.sqrt(np.mean(third * third)) / math.sqrt(20.0))
+    else:
+        spread = _MAD_TO_SIGMA * float(np.median(np.abs(third - np.median(third))))
     floor = 1e-12 * float(np.sqrt(np.mean(signal * signal))) + 1e-300
-    return max(_MAD_TO_SIGMA * mad, floor)
+    return max(spread, floor)
 
 
 def _jerk_scale(rate: NDArray[np.float64], dt: float) -> float:
