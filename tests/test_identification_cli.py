@@ -171,3 +171,14 @@ def test_given_noise_levels_reach_the_kalman_smoother(trial_files, tmp_path):
     derivative = json.loads(out.read_text())["settings"]["derivative"]
     psi = float(np.radians(0.01))
     assert derivative == f"kalman(sigma={ {'psi': psi, 'x': 0.02} }, trim=2)"
+
+
+def test_per_trial_approach_speeds_agree_when_every_trial_approaches_at_u0(trial_files, tmp_path):
+    outs = [tmp_path / "ship.json", tmp_path / "trial.json"]
+    for out, approach in zip(outs, ["ship", "trial"], strict=True):
+        result = run(*trial_files, "--method", "ols", "--out", out, "--approach-speed", approach)
+        assert result.exit_code == 0, result.output
+    ship, trial = (load_coefficients(out) for out in outs)
+    assert ship.keys() == trial.keys()
+    np.testing.assert_allclose(list(trial.values()), list(ship.values()), rtol=1e-9, atol=1e-15)
+    assert run(*trial_files, "--approach-speed", "mean").exit_code == 2

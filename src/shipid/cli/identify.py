@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import Enum, StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -20,6 +20,7 @@ if TYPE_CHECKING:
 
 Method = Enum("Method", {name: name for name in METHOD_NAMES}, type=str)  # type: ignore[misc]
 Derivative = Enum("Derivative", {name: name for name in DERIVATIVE_NAMES}, type=str)  # type: ignore[misc]
+Approach = StrEnum("Approach", ["ship", "trial"])
 DEFAULT_METHOD = Method("svr")
 DEFAULT_DERIVATIVE = Derivative("central4")
 
@@ -89,6 +90,15 @@ def identify_command(
     seed: Annotated[
         int | None, typer.Option(help="--refine only: seed of the bootstrap [default: 0].")
     ] = None,
+    approach: Annotated[
+        Approach,
+        typer.Option(
+            "--approach-speed",
+            help="Expand each trial about the ship's U0 (ship) or about the trial's own "
+            "approach speed, the mean u before its first rudder order (trial: for measured "
+            "trials, whose approach speeds differ).",
+        ),
+    ] = Approach.ship,
     noise_sigma: Annotated[
         str | None,
         typer.Option(
@@ -98,7 +108,7 @@ def identify_command(
         ),
     ] = None,
 ) -> None:
-    """Identify the 40 Abkowitz coefficients from trials (SI units, radians).
+    """Identify the coefficients of the ship's model from trials (SI units, radians).
 
     Refuses trials that cannot determine the coefficients (naming those no trial excites)
     and flags every coefficient whose standard error exceeds 50 % or 100 % of its value.
@@ -120,6 +130,7 @@ def identify_command(
     from shipid.ship import load_ship
     from shipid.terms import EQUATIONS
     from shipid.trial import Trial
+    from shipid.validation import approach_speed
 
     method_name, derivative_name = method.value, derivative.value
     check_positive(C, "--C")
@@ -162,7 +173,8 @@ def identify_command(
             f"{total} samples in all: identify takes at most {MAX_SAMPLES}; resample the trials "
             "first, e.g. shipid resample IN --rate 2 --out OUT"
         )
-    problem = build_problem(trials, loaded, estimator)
+    speeds = [approach_speed(t) for t in trials] if approach is Approach.trial else None
+    problem = build_problem(trials, loaded, estimator, speeds)
     for message in check_identifiable(problem):
         warn(message)
     if search:
