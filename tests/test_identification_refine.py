@@ -9,6 +9,7 @@ import pytest
 from shipid.errors import InputError
 from shipid.identification import IdentifiedCoefficients, Structured
 from shipid.identification.refine import (
+    CHANNELS,
     OutputErrorProblem,
     estimate_noise,
     fit_output_error,
@@ -118,7 +119,8 @@ def test_segments_cover_the_trial_and_restart_the_rudder(mariner):
             "at least two trials",
         ),
         (lambda ship, trials: OutputErrorProblem(trials, ship, -1.0), "segment length"),
-        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, {"x": 1.0}), "lack"),
+        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, {"q": 1.0}), "unknown"),
+        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, {"x": -1.0}), "positive"),
         (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, continuity=0.0), "continuity"),
         (
             lambda ship, trials: OutputErrorProblem(
@@ -155,3 +157,12 @@ def test_a_structured_basis_keeps_the_ties_and_reaches_the_truth(mariner):
     assert fit.jacobian.shape[1] == basis.shape[1] + 6 * problem.n_segments
     assert np.median(errors(start, mariner)) > 4e-3
     assert np.max(errors(fit.coefficients, mariner)) < 1e-6
+
+
+def test_given_noise_levels_replace_the_estimate_of_their_channels_only(mariner):
+    trial = simulate(mariner, SHORT[0], duration=60, rate=4)
+    estimated = OutputErrorProblem([trial], mariner, 60.0).sigma
+    given = OutputErrorProblem([trial], mariner, 60.0, {"x": 0.5}).sigma
+    column = list(CHANNELS).index("x")
+    assert given[:, column] == pytest.approx(0.5)
+    np.testing.assert_array_equal(np.delete(given, column, 1), np.delete(estimated, column, 1))
