@@ -112,6 +112,19 @@ def test_cli_runs_a_case_file_and_refuses_a_bad_one(case_folder, tmp_path):
     assert missing.exit_code == 2 and "does not exist" in " ".join(missing.output.split())
 
 
+def test_training_trials_that_cannot_determine_the_model_are_refused(case_folder, tmp_path):
+    data = tmp_path / "data"
+    _write_trials(data / "train", [Turning(rad(35), "starboard", execute_time=10)], 300)
+    _write_trials(data / "test", [ZigZag(rad(10), rad(10), "port", 10)], 100)
+    with pytest.raises(InputError, match="cannot identify the coefficients"):
+        run_case(load_case(case_folder / "case.toml"), data)
+    still = tmp_path / "still"
+    _write_trials(still / "train", [Turning(rad(35), "port", execute_time=500)], 300)
+    _write_trials(still / "test", [ZigZag(rad(10), rad(10), "port", 10)], 100)
+    with pytest.raises(InputError, match="never ordered away from rest"):
+        run_case(load_case(case_folder / "case.toml"), still)
+
+
 def test_unknown_case_and_keys_are_named(case_folder):
     with pytest.raises(InputError, match="neither a built-in case"):
         load_case("no-such-case")

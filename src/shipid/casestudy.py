@@ -40,7 +40,7 @@ from typing import Any
 from shipid.errors import InputError
 from shipid.identification.checks import PhysicalCheck, physical_checks
 from shipid.identification.fit import fit_problem
-from shipid.identification.regression import build_problem
+from shipid.identification.regression import build_problem, check_identifiable
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.io.formats import Format, load_format
 from shipid.io.importer import import_trials
@@ -204,7 +204,12 @@ def _import_source(source: Source, data: Path, ship: Ship) -> list[Trial]:
 def run_case(
     case: Case, data: Path | None = None, progress: Progress = lambda message: None
 ) -> CaseResult:
-    """Import every source, identify on the training sources, predict every other trial."""
+    """Import every source, identify on the training sources, predict every other trial.
+
+    Raises :class:`InputError` when the training trials cannot determine the coefficients
+    (:func:`~shipid.identification.regression.check_identifiable`), naming those they do not
+    excite.
+    """
     folder = case.data if data is None else Path(data)
     if not folder.is_dir():
         raise InputError(f"data folder {str(folder)!r} does not exist (give it with --data)")
@@ -217,6 +222,8 @@ def run_case(
     problem = build_problem(
         training, case.ship, case.derivative, [approach_speed(t) for t in training]
     )
+    for message in check_identifiable(problem):
+        progress(f"warning: {message}")
     identified = fit_problem(problem, case.ship, case.method)
     ship = replace(case.ship, coefficients=identified.values)
     envelope = StateEnvelope.of(ship, training)
