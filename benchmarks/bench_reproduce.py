@@ -1,6 +1,6 @@
 """Benchmark: the wall time of the main job, ``shipid reproduce``, stage by stage.
 
-Runs :func:`shipid.reproduce.reproduce` with the paper's settings into a temporary folder and
+Runs :func:`shipid.jobs.reproduce.reproduce` with the paper's settings into a temporary folder and
 prints the time at which each stage starts (its progress messages) and the total, from before
 ``import shipid``.  ``--cold`` first deletes numba's cached kernels of the package (the
 ``*.nbi``/``*.nbc`` files in its ``__pycache__`` folders), so compilation is timed as on a
@@ -41,7 +41,7 @@ def main() -> None:
     if args.cold:
         print(f"removed {clear_numba_cache()} cached kernel files")
     began = time.perf_counter()
-    from shipid.reproduce import PAPER, reproduce
+    from shipid.jobs.reproduce import PAPER, reproduce
 
     settings = replace(PAPER, study_seeds=0) if args.no_study else PAPER
     last = [began]

@@ -11,11 +11,11 @@ import pytest
 from typer.testing import CliRunner
 
 from io_fixtures import format_dict, source_columns, toml_text, write_source
-from shipid.casestudy import load_case, run_case
 from shipid.cli import app
 from shipid.errors import InputError
+from shipid.jobs.casestudy.case import load_case, run_case
+from shipid.jobs.casestudy.report import write_case
 from shipid.manoeuvres import Turning, ZigZag
-from shipid.report.casestudy import write_case
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 

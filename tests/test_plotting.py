@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from shipid import Turning, ZigZag, simulate
-from shipid.plotting import trial_figure
+from shipid.plotting import save_figures, trial_figure
 
 
 @pytest.fixture(scope="module")
@@ -45,3 +45,11 @@ def test_turning_circle_is_drawn_to_scale(mariner):
     track = figure.axes[0]
     assert track.get_aspect() == 1.0 and "to scale" in track.get_title()
     assert "(model sign)" in trial_figure([trial]).axes[2].get_title()  # without the ship
+
+
+def test_save_figures_writes_each_format_and_returns_the_first(mariner, zigzags, tmp_path):
+    figure = trial_figure(zigzags[:1], ["PMM (true)"], ship=mariner)
+    first = save_figures(figure, tmp_path / "zigzag", ("png", "svg"))
+    assert first == tmp_path / "zigzag.png"
+    assert first.read_bytes().startswith(b"\x89PNG")
+    assert b"<svg" in (tmp_path / "zigzag.svg").read_bytes()[:1000]

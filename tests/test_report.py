@@ -6,18 +6,18 @@ import math
 import pandas as pd
 import pytest
 
+from shipid.document import Document, fixed
 from shipid.identification import IdentifiedCoefficients
-from shipid.report.document import Document, fixed
-from shipid.report.paper import TABLES, comparison_table, published_error_consistent
-from shipid.report.writing import (
+from shipid.jobs.reproduce.report import (
     UNCERTAIN_PCT,
     displayed_table,
     manoeuvre_name,
     percent_text,
 )
-from shipid.report.writing import _noisy_cells as noisy_cells
-from shipid.report.writing import _setting as setting
-from shipid.report.writing import _trust_text as trust_text
+from shipid.jobs.reproduce.report import _noisy_cells as noisy_cells
+from shipid.jobs.reproduce.report import _setting as setting
+from shipid.jobs.reproduce.report import _trust_text as trust_text
+from shipid.jobs.reproduce.tables import TABLES, comparison_table, published_error_consistent
 from shipid.terms import COEFFICIENT_NAMES
 
 

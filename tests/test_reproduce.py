@@ -12,10 +12,11 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+import shipid.jobs.reproduce as reproduce_job
 from shipid import InputError, Trial
-from shipid import reproduce as reproduce_module
 from shipid.cli import app
-from shipid.reproduce import PAPER, QUICK, reproduce
+from shipid.jobs.reproduce import PAPER, QUICK, Settings, reproduce
+from shipid.jobs.reproduce import run as reproduce_run
 from shipid.terms import COEFFICIENT_NAMES
 
 TRAINING = [
@@ -44,7 +45,7 @@ def test_every_output_is_written(results):
         ).exists()
     for stem in ("fig1", "fig2", "fig3", "fig4"):
         assert (results / "figures" / f"{stem}.png").stat().st_size > 10_000
-        assert (results / "figures" / f"{stem}.svg").exists()
+        assert not (results / "figures" / f"{stem}.svg").exists()  # PNG unless asked
     assert len(list((results / "figures").glob("generalisation_*.png"))) == 4
     for name in ("faithful", "grid", "improved"):
         document = json.loads((results / "coefficients" / f"{name}.json").read_text())
@@ -104,7 +105,7 @@ def test_existing_folder_needs_force_and_failures_keep_it(tmp_path, monkeypatch)
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(reproduce_module, "identify_all", broken)  # after the trials are staged
+    monkeypatch.setattr(reproduce_run, "identify_all", broken)  # after the trials are staged
     with pytest.raises(RuntimeError):
         reproduce(out, force=True, settings=NO_STUDY)
     assert [p.name for p in tmp_path.iterdir()] == ["results"]
@@ -119,19 +120,34 @@ def test_output_path_that_is_a_file_is_refused(tmp_path):
     assert target.read_text() == "mine"
 
 
-@pytest.mark.parametrize(("flag", "seeds"), [((), PAPER.study_seeds), (("--no-study",), 0)])
-def test_cli_runs_the_paper_settings_with_or_without_the_study(monkeypatch, tmp_path, flag, seeds):
+def test_an_unknown_figure_format_is_refused():
+    with pytest.raises(InputError, match="figure formats"):
+        Settings(figure_formats=("png", "gif"))
+
+
+@pytest.mark.parametrize(
+    ("flag", "seeds", "formats"),
+    [
+        ((), PAPER.study_seeds, ("png",)),
+        (("--no-study",), 0, ("png",)),
+        (("--svg",), PAPER.study_seeds, ("png", "svg")),
+    ],
+)
+def test_cli_runs_the_paper_settings_with_or_without_the_study(
+    monkeypatch, tmp_path, flag, seeds, formats
+):
     seen = {}
 
     def fake(out, force, progress, settings):
         seen.update(out=out, settings=settings)
         return out
 
-    monkeypatch.setattr(reproduce_module, "reproduce", fake)
+    monkeypatch.setattr(reproduce_job, "reproduce", fake)
     result = CliRunner().invoke(app, ["reproduce", "--out", str(tmp_path / "r"), *flag])
     assert result.exit_code == 0, result.output
     assert seen["settings"].study_seeds == seeds
-    assert seen["settings"].training_duration == reproduce_module.PAPER.training_duration
+    assert seen["settings"].figure_formats == formats
+    assert seen["settings"].training_duration == reproduce_job.PAPER.training_duration
 
 
 def test_cli_refuses_a_file_as_output_with_exit_2(tmp_path):

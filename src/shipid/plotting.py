@@ -179,6 +179,17 @@ def _difference_panels(
     position_ax.set(ylabel="distance (m)", title=f"(e) Distance from the track of {labels[0]}")
 
 
+def save_figures(fig: Figure, stem: str | Path, formats: Sequence[str] = ("png",)) -> Path:
+    """Save a figure as ``stem.FORMAT`` for each of ``formats`` and close it; the first path."""
+    paths = [Path(stem).with_suffix(f".{fmt}") for fmt in formats]
+    try:
+        for path in paths:
+            save_figure(fig, path, close=False)
+    finally:
+        plt.close(fig)
+    return paths[0]
+
+
 def save_figure(fig: Figure, path: str | Path, close: bool = True) -> None:
     """Save a figure (format from the extension: .png, .svg, .pdf) atomically.
 

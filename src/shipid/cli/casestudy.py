@@ -24,8 +24,8 @@ def casestudy_command(
 ) -> None:
     """Import a case's measured trials, identify the model on its training trials, predict
     every other trial from its measured initial state and write a report."""
-    from shipid.casestudy import load_case, run_case
-    from shipid.report.casestudy import write_case
+    from shipid.jobs.casestudy.case import load_case, run_case
+    from shipid.jobs.casestudy.report import write_case
 
     loaded = load_case(case)
     with warnings.catch_warnings(record=True) as caught:

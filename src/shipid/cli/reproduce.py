@@ -19,12 +19,17 @@ def reproduce_command(
     study: Annotated[
         bool, typer.Option(help="Include the small noise study (--no-study: the paper only).")
     ] = True,
+    svg: Annotated[bool, typer.Option(help="Also write every figure as SVG.")] = False,
 ) -> None:
     """Reproduce the paper's Tables III-V and Figures 1-3, with our identifications beside
     them, predictions of unseen manoeuvres, the IMO check and a small noise study."""
-    from shipid import reproduce as job
+    from shipid.jobs import reproduce as job
 
-    settings = job.PAPER if study else replace(job.PAPER, study_seeds=0)
+    settings = replace(
+        job.PAPER,
+        study_seeds=job.PAPER.study_seeds if study else 0,
+        figure_formats=("png", "svg") if svg else ("png",),
+    )
     with stages("starting") as stage:
         folder = job.reproduce(out, force=force, progress=stage, settings=settings)
     console.print(f"results written to {folder}/")

@@ -43,11 +43,15 @@ FLAG_LEVELS_PCT: tuple[float, ...] = (50.0, 100.0)
 TABLE_UNIT = 1e-5
 """Values in the Markdown tables are in units of 1e-5, as in the paper."""
 
-_TITLES = {
-    "X": "Table III: surge (X) coefficients",
-    "Y": "Table IV: sway (Y) coefficients",
-    "N": "Table V: yaw (N) coefficients",
+EQUATION_TITLES = {
+    "X": "surge (X) coefficients",
+    "Y": "sway (Y) coefficients",
+    "N": "yaw (N) coefficients",
 }
+"""What each equation's coefficient table lists."""
+
+PAPER_TABLES: dict[str, str] = {"X": "III", "Y": "IV", "N": "V"}
+"""The seed paper's table number of each equation's coefficients."""
 
 
 @dataclass(frozen=True)
@@ -169,7 +173,8 @@ class IdentifiedCoefficients:
         blocks = []
         for equation in EQUATIONS:
             lines = [
-                f"**{_TITLES[equation]} (values in units of 1e-5)**",
+                f"**Table {PAPER_TABLES[equation]}: {EQUATION_TITLES[equation]} "
+                "(values in units of 1e-5)**",
                 "",
                 "| coefficient | reference | identified | error (%) |" + extra[0],
                 "|---|---:|---:|---:|" + extra[1],

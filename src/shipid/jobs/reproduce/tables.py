@@ -20,13 +20,12 @@ import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
 
+from shipid.identification.results import PAPER_TABLES, TABLE_UNIT
 from shipid.ship import Ship
 from shipid.terms import COEFFICIENT_NAMES
 
-TABLES: dict[str, str] = {"III": "X", "IV": "Y", "V": "N"}
+TABLES: dict[str, str] = {number: equation for equation, number in PAPER_TABLES.items()}
 """Paper table number -> equation whose coefficients it lists."""
-
-UNIT = 1e-5
 
 
 def published_tables() -> pd.DataFrame:
@@ -91,8 +90,8 @@ def comparison_table(
         {
             "coefficient": names,
             "pmm_paper": rows["pmm_1e-5"],
-            "pmm_true": truth / UNIT,
-            "misprint": ~np.isclose(rows["pmm_1e-5"], truth / UNIT, rtol=0, atol=0.5),
+            "pmm_true": truth / TABLE_UNIT,
+            "misprint": ~np.isclose(rows["pmm_1e-5"], truth / TABLE_UNIT, rtol=0, atol=0.5),
             "paper_svr": rows["paper_svr_1e-5"],
             "paper_error_pct": rows["paper_error_pct"],
             "paper_recomputed_pct": relative_errors(
@@ -101,7 +100,7 @@ def comparison_table(
         }
     )
     for name, values in identified.items():
-        frame[name] = values[index] / UNIT
+        frame[name] = values[index] / TABLE_UNIT
         frame[f"{name}_error_pct"] = relative_errors(values[index], truth)
     return frame
 

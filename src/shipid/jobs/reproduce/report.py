@@ -1,7 +1,7 @@
 """The reproduction report: tables, generalisation figures and the text that walks through them.
 
 Every number in the text is computed from the results passed in; nothing is typed in by hand.
-Tables and figures are numbered in order (:class:`~shipid.report.document.Document`); each
+Tables and figures are numbered in order (:class:`~shipid.document.Document`); each
 table column has one number format, and near-zero errors read "< 0.01" in tables and "below
 1e-k %" in the text rather than as digits of floating-point noise.
 """
@@ -15,23 +15,20 @@ from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
+from shipid.document import Document, fixed, markdown_table
 from shipid.identification import IdentifiedCoefficients
+from shipid.identification.results import EQUATION_TITLES, TABLE_UNIT
 from shipid.imo import Assessment
-from shipid.plotting import save_figure, trial_figure
-from shipid.report.document import Document, fixed, markdown_table
-from shipid.report.paper import TABLES, published_error_consistent
+from shipid.io.formats import UNITS
+from shipid.jobs.reproduce.settings import Settings
+from shipid.jobs.reproduce.tables import TABLES, published_error_consistent
+from shipid.manoeuvres import Manoeuvre
+from shipid.plotting import save_figures, trial_figure
 from shipid.ship import Ship
 from shipid.validation import Validation
 
 if TYPE_CHECKING:
-    from shipid.reproduce import Settings
     from shipid.study import StudyResult
-
-_TITLES = {
-    "III": "surge (X) coefficients",
-    "IV": "sway (Y) coefficients",
-    "V": "yaw (N) coefficients",
-}
 _TABLE_FILES = {"III": "table3", "IV": "table4", "V": "table5"}
 _KEY_METRICS = {
     "turning": (
@@ -193,7 +190,7 @@ def _float(value: Any) -> float | None:
 
 
 def _unseen_figures(
-    folder: Path, ship: Ship, unseen: Mapping[str, list[Validation]]
+    folder: Path, ship: Ship, unseen: Mapping[str, list[Validation]], formats: Sequence[str]
 ) -> list[tuple[str, str]]:
     figures = []
     first = next(iter(unseen.values()))
@@ -206,8 +203,7 @@ def _unseen_figures(
             ship=ship,
             title=f"{ship.name}: {words} (not in the training set)",
         )
-        path = folder / f"generalisation_{reference.name}.png"
-        save_figure(figure, path)
+        path = save_figures(figure, folder / f"generalisation_{reference.name}", formats)
         figures.append((f"figures/{path.name}", words))
     return figures
 
@@ -318,7 +314,7 @@ def write_report(
     _introduction(document, ship, settings, results, overall)
     _paper_tables(document, tables, summaries)
     _training(document, ship, training_figures)
-    _generalisation(document, folder, ship, unseen)
+    _generalisation(document, folder, ship, settings, unseen)
     document.heading("IMO criteria check (MSC.137(76)) of the Mariner")
     document.paragraph(
         "Standard manoeuvres from a straight approach at the nominal speed, simulated with "
@@ -342,16 +338,17 @@ def _introduction(
     results: Mapping[str, IdentifiedCoefficients],
     overall: pd.DataFrame,
 ) -> None:
-    samples = 4 * round(settings.training_duration * settings.rate)
+    samples = len(settings.training) * round(settings.training_duration * settings.rate)
+    executes = sorted({m.execute_time for m in settings.training})
     document.heading("What was run")
     document.paragraph(
-        f"Training data as the paper describes it: the {ship.name} (L = {ship.L} m) at "
-        f"{ship.U0} m/s (15 knots); a 35 deg turning circle and 10/10, 15/15, 20/20 zig-zags, "
+        f"Training data: the {ship.name} (L = {ship.L} m) at {ship.U0} m/s "
+        f"({ship.U0 / UNITS['knots'][1]:.3g} knots); {_listed(settings.training)}, "
         f"{settings.training_duration:g} s each sampled at {settings.rate:g} Hz ({samples} "
         "samples); RK4 integration (step at most 0.05 s, rudder orders and reversals at their "
-        "exact times); no noise. The paper does not say which way its manoeuvres go: here the "
-        "turn is to starboard and every zig-zag's first execute is to starboard, at t = 0. The "
-        "masses and added masses (the paper's Table II) are known beforehand."
+        "exact times); no noise; first execute at t = "
+        f"{', '.join(f'{t:g}' for t in executes)} s. The paper does not say which way its "
+        "manoeuvres go. The masses and added masses (the paper's Table II) are known beforehand."
     )
     document.table(_pipeline_table(results), "the three identifications, on the same data")
     document.table(
@@ -373,7 +370,7 @@ def _paper_tables(
     for table in TABLES:
         document.table(
             displayed_table(tables[table], _pipelines(tables[table])),
-            f"the paper's Table {table}, {_TITLES[table]} (units of 1e-5)",
+            f"the paper's Table {table}, {EQUATION_TITLES[TABLES[table]]} (units of 1e-5)",
         )
         document.paragraph(_summary_lines(summaries[table]))
 
@@ -422,17 +419,27 @@ def _training(document: Document, ship: Ship, figures: list[tuple[str, str]]) ->
         )
 
 
+def _listed(manoeuvres: Sequence[Manoeuvre]) -> str:
+    """The manoeuvres in words, joined: "the 35 deg turning circle to port and the ..."."""
+    words = [f"the {manoeuvre_name(m.label)}" for m in manoeuvres]
+    return words[0] if len(words) == 1 else f"{'; '.join(words[:-1])} and {words[-1]}"
+
+
 def _generalisation(
-    document: Document, folder: Path, ship: Ship, unseen: Mapping[str, list[Validation]]
+    document: Document,
+    folder: Path,
+    ship: Ship,
+    settings: Settings,
+    unseen: Mapping[str, list[Validation]],
 ) -> None:
     document.heading("Generalisation: manoeuvres the identification never saw")
     document.paragraph(
-        "The paper validates only on its training manoeuvres. Here each model "
-        "also predicts a 35 deg turn to the other side, a 25 deg turn, a 20/10 and "
-        "a 30/30 zig-zag. Metric columns read PMM (true) → model."
+        "The paper validates only on its training manoeuvres. Here each model also predicts "
+        f"{_listed(settings.unseen)}. Metric columns read PMM (true) → model."
     )
     document.table(_unseen_rows(unseen), "predictions of manoeuvres outside the training set")
-    for path, words in _unseen_figures(folder / "figures", ship, unseen):
+    figures = _unseen_figures(folder / "figures", ship, unseen, settings.figure_formats)
+    for path, words in figures:
         document.figure(
             path, f"the {words}, not in the training set: PMM (true) against the identified models"
         )
@@ -549,17 +556,17 @@ def _noisy_identification(
     else:
         above = float(uncertainty["undetermined_above_pct"])
         document.paragraph(f"{where} {_trust_text(frame, above)}")
-    for equation, table in zip(("X", "Y", "N"), TABLES, strict=True):
+    for equation in TABLES.values():
         document.table(
             _noisy_cells(frame[frame["equation"] == equation], uncertainty),
-            f"the noisy identification, {_TITLES[table]} (units of 1e-5)",
+            f"the noisy identification, {EQUATION_TITLES[equation]} (units of 1e-5)",
         )
 
 
 def _noisy_cells(frame: pd.DataFrame, uncertainty: Mapping[str, Any] | None) -> pd.DataFrame:
     """One equation of the noisy identification: values, true error and, with an uncertainty,
     the standard error, the true error in standard errors (absolute) and the graded flag."""
-    unit = 1e-5
+    unit = TABLE_UNIT
     shown = pd.DataFrame(
         {
             "coefficient": frame.index,

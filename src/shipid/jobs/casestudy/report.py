@@ -21,10 +21,10 @@ import pandas as pd
 from matplotlib import pyplot as plt
 from matplotlib.figure import Figure
 
-from shipid.casestudy import CaseResult
+from shipid.document import Document
 from shipid.files import staged_directory
+from shipid.jobs.casestudy.case import CaseResult
 from shipid.plotting import save_figure
-from shipid.report.document import Document
 from shipid.validation import MeasuredComparison
 
 _METRIC_LABELS = {

@@ -4,8 +4,8 @@ Output layout under the chosen folder::
 
     report.md, report.html          the report (the HTML embeds its figures)
     tables/table{3,4,5}.{md,csv}    the paper's Tables III-V with our identifications
-    figures/fig{1,2,3}.{png,svg}    10/10, 15/15, 20/20 zig-zags: PMM vs identified (as the paper)
-    figures/fig4.{png,svg}          the training turning circle
+    figures/fig{1,2,3}.png          10/10, 15/15, 20/20 zig-zags: PMM vs identified (as the paper)
+    figures/fig4.png                the training turning circle
     figures/generalisation_*.png    manoeuvres the identification never saw
     figures/noise_study.png         the small noise study
     noise_study/{runs,summary}.csv  its tables (see :mod:`shipid.study`)
@@ -13,18 +13,19 @@ Output layout under the chosen folder::
     coefficients/noisy_improved.json  the improved method on one noisy copy, with uncertainty
     trials/*.csv                    the training trials
 
-The folder is written in full or not at all (see :func:`shipid.files.staged_directory`).
+Figures are PNG unless :attr:`Settings.figure_formats` asks for more (SVG, PDF).  The folder
+is written in full or not at all (see :func:`shipid.files.staged_directory`).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
-from matplotlib.figure import Figure
+import numpy as np
+from numpy.typing import NDArray
 
+from shipid.document import Document
 from shipid.files import staged_directory
 from shipid.identification import (
     IdentifiedCoefficients,
@@ -34,11 +35,11 @@ from shipid.identification import (
     search_hyperparameters,
 )
 from shipid.imo import assess
-from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
-from shipid.plotting import save_figure, trial_figure
-from shipid.report.document import Document
-from shipid.report.paper import TABLES, comparison_table, summary
-from shipid.report.writing import manoeuvre_name, write_report
+from shipid.jobs.reproduce.report import manoeuvre_name, write_report
+from shipid.jobs.reproduce.settings import IMPROVED_METHOD, PAPER, Settings
+from shipid.jobs.reproduce.tables import TABLES, comparison_table, summary
+from shipid.manoeuvres import Turning, ZigZag
+from shipid.plotting import save_figures, trial_figure
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.study import (
@@ -53,68 +54,6 @@ from shipid.trial import Trial
 from shipid.validation import Validation, validate
 
 Progress = Callable[[str], None]
-
-
-IMPROVED_METHOD = "svr:kalman+refine"
-"""The *improved* pipeline, as a :func:`shipid.study.parse_method` spec: in the 20-seed noise
-study of the README the best method that assumes nothing about the ship (``svr:spline+refine``
-is as good, within the spread over seeds, and ten times slower; the structured remedy does
-better only through ties that hold exactly for the simulated Mariner)."""
-
-
-@dataclass(frozen=True)
-class Settings:
-    """What the job runs; :data:`PAPER` is the paper's setting, :data:`QUICK` a short test run.
-
-    Attributes
-    ----------
-    training_duration, rate : float
-        Length of each training trial (s) and sampling rate (Hz).
-    turn_duration, zigzag_duration : float
-        Length of the generalisation simulations, s.
-    grid_C, grid_epsilon : tuple of float
-        The hyperparameter grid of the *grid* pipeline (default the paper's: C in 1e3..1e8,
-        eps in {0, 1e-10}).
-    study_levels : tuple of float
-        Relative noise levels of the small noise study.
-    study_seeds : int
-        Seeds per level (0: no noise study).
-    study_methods : tuple of str
-        Its method specs (:func:`shipid.study.parse_method`).
-    """
-
-    training_duration: float = 300.0
-    rate: float = 2.0
-    turn_duration: float = 800.0
-    zigzag_duration: float = 500.0
-    grid_C: tuple[float, ...] = (1e3, 1e4, 1e5, 1e6, 1e7, 1e8)
-    grid_epsilon: tuple[float, ...] = (0.0, 1e-10)
-    study_levels: tuple[float, ...] = (0.01,)
-    study_seeds: int = 2
-    study_methods: tuple[str, ...] = ("svr:euler", "svr:kalman", IMPROVED_METHOD)
-
-
-PAPER = Settings()
-QUICK = Settings(
-    training_duration=120.0,
-    turn_duration=400.0,
-    zigzag_duration=300.0,
-    grid_C=(1e4, 1e8),
-    grid_epsilon=(0.0, 1e-10),
-    study_seeds=1,
-    study_methods=("svr:euler", IMPROVED_METHOD),
-)
-
-
-def generalisation_manoeuvres() -> list[Manoeuvre]:
-    """Manoeuvres outside the training set: the other turning side, a 25 deg turn, 20/10, 30/30."""
-    rad = math.radians
-    return [
-        Turning(rad(35), side="port"),
-        Turning(rad(25), side="starboard"),
-        ZigZag(rad(20), rad(10)),
-        ZigZag(rad(30), rad(30)),
-    ]
 
 
 def identify_all(
@@ -178,11 +117,11 @@ def _write_study(
 
 
 def _training_figures(
-    folder: Path, ship: Ship, training: list[Manoeuvre], compared: dict[str, list[Validation]]
+    folder: Path, ship: Ship, settings: Settings, compared: dict[str, list[Validation]]
 ) -> list[tuple[str, str]]:
     """fig1-3 (the zig-zags, as the paper) and fig4 (the turn): PMM against each pipeline."""
-    zigzags = [m.label for m in training if isinstance(m, ZigZag)]
-    turns = [m.label for m in training if isinstance(m, Turning)]
+    zigzags = [m.label for m in settings.training if isinstance(m, ZigZag)]
+    turns = [m.label for m in settings.training if isinstance(m, Turning)]
     figures = []
     for number, label in enumerate(zigzags + turns, start=1):
         runs = {
@@ -192,15 +131,27 @@ def _training_figures(
         labels = ["PMM (true)", *runs]
         stem = f"fig{number}"
         title = f"{ship.name}: the {manoeuvre_name(label)} (training set)"
-        _save_both(trial_figure(trials, labels, title=title, ship=ship), folder / stem)
-        figures.append((f"figures/{stem}.png", label))
+        figure = trial_figure(trials, labels, title=title, ship=ship)
+        path = save_figures(figure, folder / stem, settings.figure_formats)
+        figures.append((f"figures/{path.name}", label))
     return figures
 
 
-def _save_both(figure: Figure, stem: Path) -> None:
-    """Save a figure as PNG and SVG (``stem`` without extension)."""
-    save_figure(figure, stem.with_suffix(".svg"), close=False)
-    save_figure(figure, stem.with_suffix(".png"))
+def _validate_unseen(
+    ship: Ship, vector: NDArray[np.float64], settings: Settings
+) -> list[Validation]:
+    """Predictions of :attr:`Settings.unseen` in its order: turns over ``turn_duration``, the
+    rest over ``zigzag_duration`` (one batched simulation each)."""
+    turns = [m for m in settings.unseen if isinstance(m, Turning)]
+    others = [m for m in settings.unseen if not isinstance(m, Turning)]
+    groups = ((turns, settings.turn_duration), (others, settings.zigzag_duration))
+    by_label = {
+        check.name: check
+        for group, duration in groups
+        if group
+        for check in validate(ship, vector, group, duration=duration)
+    }
+    return [by_label[m.label] for m in settings.unseen]
 
 
 def reproduce(
@@ -216,7 +167,7 @@ def reproduce(
             (stage / sub).mkdir()
         ship = load_ship("mariner")
         progress("simulating the training manoeuvres")
-        manoeuvres = paper_training_set()
+        manoeuvres = list(settings.training)
         training = simulate(
             ship, manoeuvres, duration=settings.training_duration, rate=settings.rate
         )
@@ -235,14 +186,7 @@ def reproduce(
             )
             for n, v in shown.items()
         }
-        unseen = generalisation_manoeuvres()
-        on_unseen = {
-            n: [
-                *validate(ship, v, unseen[:2], duration=settings.turn_duration),
-                *validate(ship, v, unseen[2:], duration=settings.zigzag_duration),
-            ]
-            for n, v in shown.items()
-        }
+        on_unseen = {n: _validate_unseen(ship, v, settings) for n, v in shown.items()}
         study = noise_study(ship, settings, progress)
         noisy_example = _write_study(stage, study, settings) if study else None
         progress("writing tables and figures")
@@ -257,7 +201,7 @@ def reproduce(
             results=results,
             tables=tables,
             summaries=summaries,
-            training_figures=_training_figures(stage / "figures", ship, manoeuvres, on_training),
+            training_figures=_training_figures(stage / "figures", ship, settings, on_training),
             unseen=on_unseen,
             assessments={"PMM (true)": assess(ship), "improved": assess(ship, vectors["improved"])},
             study=study,
