@@ -83,25 +83,28 @@ def test_mariner_fails_the_tactical_diameter_criterion(mariner):
     for side in ("port", "starboard"):
         trial = simulate(mariner, Turning(rad(35), side), duration=700)
         result = trial_metrics(trial, mariner.L)
-        verdicts = {c["name"]: c for c in result["criteria"]}
-        assert verdicts["advance"]["passed"] is True
-        assert verdicts["tactical_diameter"]["passed"] is False
-        assert 6.2 < result["tactical_diameter_m"] / mariner.L < 6.8  # "about 6.4 L"
-        assert result["length_over_speed_s"] == pytest.approx(20.85, abs=0.01)
+        verdicts = {c.name: c for c in result.criteria}
+        assert verdicts["advance"].passed is True
+        assert verdicts["tactical_diameter"].passed is False
+        assert 6.2 < result.value("tactical_diameter_L") < 6.8  # "about 6.4 L"
+        assert result.length_over_speed_s == pytest.approx(20.85, abs=0.01)
+        assert result.to_dict()["tactical_diameter_L"] == result.value("tactical_diameter_L")
 
 
 def test_mariner_zigzags_pass_their_criteria_and_kind_is_inferred(mariner):
     trial = simulate(mariner, ZigZag(rad(10), rad(10), first="port"), duration=300)
     assert infer_kind(trial) == "zigzag"
     result = trial_metrics(trial, mariner.L)
-    assert result["first_execute"] == "port" and result["heading_deg"] == 10
-    assert {c["name"] for c in result["criteria"]} == {
+    assert result.metrics.first_execute == "port" and result.value("heading_deg") == 10
+    assert {c.name for c in result.criteria} == {
         "initial_turning_distance",
         "first_overshoot_10_10",
         "second_overshoot_10_10",
     }
-    assert all(c["passed"] for c in result["criteria"])
-    assert 0 < result["first_overshoot_deg"] < 10
+    assert all(c.passed for c in result.criteria)
+    assert 0 < result.value("first_overshoot_deg") < 10
+    with pytest.raises(KeyError, match="advance_m"):
+        result.value("advance_m")  # a turning metric, not a zig-zag's
 
 
 def test_short_trials_report_events_as_not_reached(mariner):

@@ -89,6 +89,6 @@ def test_identify_and_metrics_apply_the_same_rule():
     with pytest.raises(InputError, match="column 'r' reaches"):
         trial_metrics(both, mariner().L)
     assert math.isclose(
-        trial_metrics(training_trials()[0], mariner().L)["tactical_diameter_L"],
-        trial_metrics(training_trials()[0], mariner().L)["tactical_diameter_m"] / mariner().L,
+        trial_metrics(training_trials()[0], mariner().L).value("tactical_diameter_L"),
+        trial_metrics(training_trials()[0], mariner().L).value("tactical_diameter_m") / mariner().L,
     )

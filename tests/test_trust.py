@@ -27,7 +27,7 @@ def test_a_turn_on_the_wrong_side_of_its_track_has_no_diameter_and_no_verdict():
     assert m.tactical_diameter_m is None and m.transfer_m is None
     assert "not positive: not a turning circle" in m.reasons["tactical_diameter_m"]
     result = trial_metrics(Trial(data, name="mirrored"), mariner().L)
-    verdicts = {c["name"]: c["passed"] for c in result["criteria"]}
+    verdicts = {c.name: c.passed for c in result.criteria}
     assert verdicts["tactical_diameter"] is None
 
 
@@ -46,9 +46,9 @@ def test_metrics_show_units_and_lengths_rounded(tmp_path):
     training_trials()[0].write(tmp_path / "turn.csv")
     shown = CliRunner().invoke(app, ["metrics", str(tmp_path / "turn.csv")]).stdout
     frame = trial_metrics(training_trials()[0], mariner().L)
-    diameter = frame["tactical_diameter_m"]
+    diameter = frame.value("tactical_diameter_m")
     assert f"{diameter:.1f} m ({diameter / mariner().L:.2f} L)" in shown
-    assert f"{100 * frame['speed_loss']:.1f} %" in shown and " m/s" in shown
+    assert f"{100 * frame.value('speed_loss'):.1f} %" in shown and " m/s" in shown
 
 
 def test_one_sided_and_unexcited_problems():

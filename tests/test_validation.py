@@ -28,7 +28,7 @@ def test_a_changed_rudder_derivative_shows_up(mariner):
         mariner, changed, [ZigZag(math.radians(20), math.radians(20))], duration=300
     )
     assert result.heading_rmse_deg > 0.1 and result.final_position_error_m > 1
-    assert result.predicted_metrics["first_overshoot_deg"] != pytest.approx(
-        result.reference_metrics["first_overshoot_deg"], abs=0.01
+    assert result.predicted_metrics.value("first_overshoot_deg") != pytest.approx(
+        result.reference_metrics.value("first_overshoot_deg"), abs=0.01
     )
     assert np.array_equal(result.reference.t, result.predicted.t)

@@ -13,7 +13,7 @@ dataclasses below report degrees and metres (the names say which).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Literal
 
 import numpy as np
@@ -385,6 +385,60 @@ def criteria(
     return []
 
 
+@dataclass(frozen=True)
+class TrialMetrics:
+    """The metrics of one trial with its applicable criteria (what :func:`trial_metrics` gives).
+
+    Attributes
+    ----------
+    kind : {"turning", "zigzag"}
+    metrics : TurningMetrics or ZigZagMetrics
+        Distances in m, angles in deg; an undefined metric is None with its reason.
+    length : float
+        Ship length L, m (distances are also given in multiples of it, :meth:`value`).
+    length_over_speed_s : float
+        L / V with V the approach speed, s.
+    criteria : tuple of Criterion
+    """
+
+    kind: str
+    metrics: TurningMetrics | ZigZagMetrics
+    length: float
+    length_over_speed_s: float
+    criteria: tuple[Criterion, ...]
+
+    @property
+    def reasons(self) -> dict[str, str]:
+        """Why each undefined metric is undefined, by field name."""
+        return self.metrics.reasons
+
+    def value(self, name: str) -> float | None:
+        """A metric by field name (``tactical_diameter_m``), or a distance in ship lengths
+        (``tactical_diameter_L``); None where undefined.  Raises KeyError on an unknown name."""
+        if name.endswith("_L"):
+            metres = self.value(f"{name[:-2]}_m")
+            return None if metres is None else metres / self.length
+        if name == "reasons" or name not in {f.name for f in fields(self.metrics)}:
+            raise KeyError(f"no metric {name!r} for a {self.kind} trial")
+        value = getattr(self.metrics, name)
+        return None if value is None else float(value)
+
+    def to_dict(self) -> dict[str, object]:
+        """A JSON-ready dictionary: the kind, every metric (distances also in ``*_L``), L/V
+        and the criteria."""
+        values = asdict(self.metrics)
+        in_lengths = {
+            f"{name[:-2]}_L": self.value(f"{name[:-2]}_L") for name in values if name.endswith("_m")
+        }
+        return {
+            "kind": self.kind,
+            **values,
+            **in_lengths,
+            "length_over_speed_s": self.length_over_speed_s,
+            "criteria": [asdict(c) for c in self.criteria],
+        }
+
+
 def trial_metrics(
     trial: Trial,
     length: float,
@@ -392,10 +446,8 @@ def trial_metrics(
     heading: float | None = None,
     rudder_limit: float | None = None,
     check: bool = True,
-) -> dict[str, object]:
-    """All metrics and applicable criteria of one trial, as a JSON-ready dictionary.
-
-    Distances also appear in multiples of L (``*_L``).
+) -> TrialMetrics:
+    """All metrics and applicable criteria of one trial.
 
     Parameters
     ----------
@@ -419,16 +471,6 @@ def trial_metrics(
         raise InputError(f"kind must be one of {KINDS}, got {kind!r}")
     metrics = turning_metrics(trial) if kind == "turning" else zigzag_metrics(trial, heading)
     speed = _reference(trial).speed
-    values = asdict(metrics)
-    in_lengths = {
-        f"{name[:-2]}_L": None if value is None else value / length
-        for name, value in values.items()
-        if name.endswith("_m")
-    }
-    return {
-        "kind": kind,
-        **values,
-        **in_lengths,
-        "length_over_speed_s": length / speed,
-        "criteria": [asdict(c) for c in criteria(metrics, length, speed)],
-    }
+    return TrialMetrics(
+        kind, metrics, length, length / speed, tuple(criteria(metrics, length, speed))
+    )

@@ -74,6 +74,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from shipid.metrics import TrialMetrics
+
 Regression = Callable[[list[Trial]], IdentifiedCoefficients]
 """A method's own regression, rerun on a subset of the trials."""
 
@@ -569,15 +571,15 @@ def _predict(ship: Ship, vector: np.ndarray, settings: StudySettings) -> list[Va
     ]
 
 
-def _metric(metrics: Mapping[str, object], key: str) -> float:
-    value = metrics.get(key)
-    return math.nan if value is None else float(value)  # type: ignore[arg-type]
+def _metric(metrics: TrialMetrics | None, key: str) -> float:
+    value = None if metrics is None else metrics.value(key)
+    return math.nan if value is None else value
 
 
 def _prediction_errors(check: Validation) -> dict[str, float]:
     ref, pred = check.reference_metrics, check.predicted_metrics
     errors = {f"heading_rmse_deg:{check.name}": check.heading_rmse_deg}
-    if ref["kind"] == "turning":
+    if ref is not None and ref.kind == "turning":
         true = _metric(ref, "tactical_diameter_m")
         errors[f"td_error_pct:{check.name}"] = (
             100 * (_metric(pred, "tactical_diameter_m") - true) / true

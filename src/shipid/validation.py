@@ -16,7 +16,13 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
-from shipid.metrics import execute_index, trial_metrics, turning_metrics, zigzag_metrics
+from shipid.metrics import (
+    TrialMetrics,
+    execute_index,
+    trial_metrics,
+    turning_metrics,
+    zigzag_metrics,
+)
 from shipid.ship import Ship
 from shipid.simulate import initial_state, simulate
 from shipid.trial import Trial
@@ -35,8 +41,8 @@ class Validation:
         Root-mean-square heading difference over the whole record, deg.
     final_position_error_m : float
         Distance between the two final positions, m.
-    reference_metrics, predicted_metrics : dict
-        :func:`shipid.metrics.trial_metrics` of each trial (empty for a rudder sequence).
+    reference_metrics, predicted_metrics : TrialMetrics or None
+        :func:`shipid.metrics.trial_metrics` of each trial (None for a rudder sequence).
     """
 
     name: str
@@ -44,8 +50,8 @@ class Validation:
     predicted: Trial
     heading_rmse_deg: float
     final_position_error_m: float
-    reference_metrics: dict[str, object]
-    predicted_metrics: dict[str, object]
+    reference_metrics: TrialMetrics | None
+    predicted_metrics: TrialMetrics | None
 
 
 def validate(
@@ -79,13 +85,13 @@ def validate(
     ]
 
 
-def _metrics(manoeuvre: Manoeuvre, trial: Trial, length: float) -> dict[str, object]:
+def _metrics(manoeuvre: Manoeuvre, trial: Trial, length: float) -> TrialMetrics | None:
     """IMO metrics with the manoeuvre's own kind and heading (not inferred from the record)."""
     if isinstance(manoeuvre, Turning):
         return trial_metrics(trial, length, kind="turning", check=False)
     if isinstance(manoeuvre, ZigZag):
         return trial_metrics(trial, length, kind="zigzag", heading=manoeuvre.heading, check=False)
-    return {}
+    return None
 
 
 def _compare(manoeuvre: Manoeuvre, reference: Trial, predicted: Trial, length: float) -> Validation:

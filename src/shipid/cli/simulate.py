@@ -287,26 +287,25 @@ def metrics_command(
         rudder_limit=loaded.rudder.max_angle,
     )
     if as_json:
-        typer.echo(json.dumps(result, indent=2))
+        typer.echo(json.dumps(result.to_dict(), indent=2))
         return
-    table = Table(title=f"{trial_file.name}: {result['kind']}")
+    table = Table(title=f"{trial_file.name}: {result.kind}")
     table.add_column("metric")
     table.add_column("value", justify="right")
-    reasons: dict[str, str] = result["reasons"]  # type: ignore[assignment]
-    for key, value in result.items():
+    shown = {**vars(result.metrics), "length_over_speed_s": result.length_over_speed_s}
+    for key, value in shown.items():
         if key in _SHOWN:
             label, unit = _SHOWN[key]
             table.add_row(label, _with_unit(value, unit, loaded.L))
-    for criterion in result["criteria"]:  # type: ignore[attr-defined]
-        value, limit, unit = criterion["value"], criterion["limit"], criterion["unit"]
-        verdict = {True: "pass", False: "FAIL", None: "not judged"}[criterion["passed"]]
+    for criterion in result.criteria:
+        verdict = {True: "pass", False: "FAIL", None: "not judged"}[criterion.passed]
         table.add_row(
-            f"criterion: {criterion['name'].replace('_', ' ')}",
-            f"{_with_unit(value, unit, loaded.L)} <= {_with_unit(limit, unit, loaded.L)}: "
-            f"{verdict}",
+            f"criterion: {criterion.name.replace('_', ' ')}",
+            f"{_with_unit(criterion.value, criterion.unit, loaded.L)} <= "
+            f"{_with_unit(criterion.limit, criterion.unit, loaded.L)}: {verdict}",
         )
     console.print(table)
-    for key, reason in reasons.items():
+    for key, reason in result.reasons.items():
         console.print(f"{_SHOWN[key][0]} ({_SHOWN[key][1]}): not reached: {reason}")
 
 

@@ -175,18 +175,17 @@ def _unseen_rows(unseen: Mapping[str, list[Validation]]) -> pd.DataFrame:
                 "heading RMSE (deg)": fixed(v.heading_rmse_deg, 3),
                 "final position error (m)": fixed(v.final_position_error_m, 1),
             }
-            for key, label in _KEY_METRICS[str(v.reference_metrics["kind"])]:
+            reference, predicted = v.reference_metrics, v.predicted_metrics
+            if reference is None or predicted is None:
+                continue
+            for key, label in _KEY_METRICS[reference.kind]:
                 decimals = 1 if label.endswith("(m)") else 2
                 row[label] = (
-                    f"{fixed(_float(v.reference_metrics[key]), decimals)} → "
-                    f"{fixed(_float(v.predicted_metrics[key]), decimals)}"
+                    f"{fixed(reference.value(key), decimals)} → "
+                    f"{fixed(predicted.value(key), decimals)}"
                 )
             rows.append(row)
     return pd.DataFrame(rows).fillna("")
-
-
-def _float(value: Any) -> float | None:
-    return None if value is None else float(value)
 
 
 def _unseen_figures(
