@@ -20,7 +20,7 @@ from shipid.identification import (
     standardise,
     svr_objective,
 )
-from shipid.identification.svr_solver import feasible_dual, svr_dual_objective
+from shipid.identification.svr_solver import dual_objective, feasible_dual
 from shipid.terms import EQUATIONS
 
 
@@ -115,7 +115,7 @@ def test_solver_certificate_is_a_valid_bound():
         beta = feasible_dual(
             X, q, np.clip(solution.beta + 0.05 * rng.standard_normal(len(y)), -1, 1)
         )
-        assert svr_dual_objective(X, y, q, 0.01, beta) <= solution.primal
+        assert dual_objective(X, y, q, 0.01, beta) <= solution.primal
         z = solution.z + 1e-3 * rng.standard_normal(len(solution.z))
         assert 0.5 * z @ (q * z) + np.maximum(np.abs(y - X @ z) - 0.01, 0).sum() >= solution.dual
 

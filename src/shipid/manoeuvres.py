@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from shipid.errors import InputError
+from shipid.errors import InputError, positive
 
 Side = Literal["port", "starboard"]
 SIDES: tuple[str, ...] = ("port", "starboard")
@@ -30,11 +30,6 @@ def side_sign(side: str) -> float:
     if side not in SIDES:
         raise InputError(f"side must be 'port' or 'starboard', got {side!r}")
     return 1.0 if side == "starboard" else -1.0
-
-
-def _check_positive_angle(value: float, what: str) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise InputError(f"{what} must be a positive angle, got {value!r} rad")
 
 
 def _check_execute_time(value: float) -> None:
@@ -58,7 +53,7 @@ class Turning:
     execute_time: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_positive_angle(self.rudder, "turning rudder angle")
+        positive(self.rudder, "turning rudder angle", "angle (rad)")
         side_sign(self.side)
         _check_execute_time(self.execute_time)
 
@@ -90,8 +85,8 @@ class ZigZag:
     reference_heading: float | None = None
 
     def __post_init__(self) -> None:
-        _check_positive_angle(self.rudder, "zig-zag rudder angle")
-        _check_positive_angle(self.heading, "zig-zag heading angle")
+        positive(self.rudder, "zig-zag rudder angle", "angle (rad)")
+        positive(self.heading, "zig-zag heading angle", "angle (rad)")
         side_sign(self.first)
         _check_execute_time(self.execute_time)
 
@@ -166,7 +161,7 @@ class RudderSequence:
         The sign is redrawn every ``hold_time`` seconds (kept with probability 1/2) over
         ``duration`` seconds, from ``numpy.random.default_rng(seed)``.
         """
-        _check_positive_angle(amplitude, "PRBS amplitude")
+        positive(amplitude, "PRBS amplitude", "angle (rad)")
         if not (hold_time > 0 and duration >= hold_time):
             raise InputError("PRBS needs hold_time > 0 and duration >= hold_time")
         rng = np.random.default_rng(seed)

@@ -27,7 +27,7 @@ from shipid.dynamics import (
     integrate_one,
     ship_parameters,
 )
-from shipid.errors import InputError
+from shipid.errors import InputError, positive
 from shipid.manoeuvres import (
     Manoeuvre,
     RudderSequence,
@@ -111,16 +111,6 @@ def _knots(
     if isinstance(manoeuvre, RudderSequence):
         return manoeuvre.execute_time + manoeuvre.time, manoeuvre.command
     return np.zeros(0), np.zeros(0)
-
-
-def _positive(value: float, what: str) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{what} must be a positive number, got {value!r}") from None
-    if not (math.isfinite(number) and number > 0):
-        raise InputError(f"{what} must be a positive number, got {value!r}")
-    return number
 
 
 def _coefficient_sets(ship: Ship, coefficients: ArrayLike | None) -> NDArray[np.float64]:
@@ -274,9 +264,9 @@ def _simulate_batch(
 ) -> tuple[list[Trial], NDArray[np.float64]]:
     """The trials and their sensitivities (B, n_samples, 7, n_columns): n_columns is 0 (none),
     7 (initial states) or n_terms + 7; see :func:`simulate_sensitivities`."""
-    duration = _positive(duration, "duration")
-    rate = _positive(rate, "rate")
-    max_step = _positive(max_step, "max_step")
+    duration = positive(duration, "duration")
+    rate = positive(rate, "rate")
+    max_step = positive(max_step, "max_step")
     if not manoeuvres:
         raise InputError("no manoeuvre to simulate")
     for m in manoeuvres:

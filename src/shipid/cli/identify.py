@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from shipid.cli._app import app, console, progress, reports_input_errors, warn
-from shipid.errors import InputError
+from shipid.errors import InputError, non_negative, positive
 from shipid.identification.names import DERIVATIVE_NAMES, METHOD_NAMES
 
 if TYPE_CHECKING:
@@ -123,7 +123,6 @@ def identify_command(
         refinement_basis,
         search_hyperparameters,
     )
-    from shipid.identification.estimators import check_non_negative, check_positive
     from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
     from shipid.identification.regression import check_identifiable
     from shipid.noise import parse_noise_sigma
@@ -133,8 +132,8 @@ def identify_command(
     from shipid.validation import approach_speed
 
     method_name, derivative_name = method.value, derivative.value
-    check_positive(C, "--C")
-    check_non_negative(epsilon, "--epsilon")
+    positive(C, "--C")
+    non_negative(epsilon, "--epsilon")
     check_settings(method_name, C, epsilon)
     chosen_remedy = parse_remedy(remedy)
     if search and chosen_remedy is not None:

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from shipid.cli._app import app, console, reports_input_errors, warn
-from shipid.errors import InputError
+from shipid.errors import InputError, positive
 
 if TYPE_CHECKING:
     from shipid.manoeuvres import Manoeuvre, RudderSequence
@@ -57,13 +57,6 @@ def load_ship_with(ship: str, coefficients: Path | None, partial: bool = False) 
     if kept:
         warn(f"--partial: {coefficients} lacks {', '.join(kept)}; kept the ship's values")
     return loaded.with_coefficients(values)
-
-
-def positive(value: float, flag: str, what: str = "number") -> float:
-    """A number flag checked positive and finite (``what`` it is names it in the message)."""
-    if not (math.isfinite(value) and value > 0):
-        raise InputError(f"{flag} must be a positive {what}, got {value!r}")
-    return value
 
 
 def positive_radians(degrees: float, flag: str) -> float:

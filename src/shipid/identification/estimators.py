@@ -35,7 +35,7 @@ from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from shipid.errors import InputError
+from shipid.errors import non_negative, positive
 from shipid.identification.svr_solver import solve_svr
 
 
@@ -69,16 +69,6 @@ def svr_objective(
     """The objective of eq. (20), ``1/2 ||w||^2 + C sum max(0, |y_i - x_i w - b| - epsilon)``."""
     residual = y - X @ coef - intercept
     return float(0.5 * coef @ coef + C * np.maximum(np.abs(residual) - epsilon, 0.0).sum())
-
-
-def check_positive(value: float, name: str) -> None:
-    if not (np.isfinite(value) and value > 0):
-        raise InputError(f"{name} must be a positive number, got {value!r}")
-
-
-def check_non_negative(value: float, name: str) -> None:
-    if not (np.isfinite(value) and value >= 0):
-        raise InputError(f"{name} must be a non-negative number, got {value!r}")
 
 
 class _LinearRegressor(RegressorMixin, BaseEstimator):
@@ -139,8 +129,8 @@ class LinearEpsilonSVR(_LinearRegressor):
     def fit(self, X: Any, y: Any) -> LinearEpsilonSVR:
         """Solve eq. (20) for ``X`` (n, p) and ``y`` (n,)."""
         X, y = self._validated(X, y)
-        check_positive(self.C, "C")
-        check_non_negative(self.epsilon, "epsilon")
+        positive(self.C, "C")
+        non_negative(self.epsilon, "epsilon")
         started = time.perf_counter()
         Xs, ys, column_scale, target_scale = standardise(X, y)
         weights = target_scale / (self.C * column_scale**2)
@@ -209,8 +199,8 @@ class SklearnSVR(_LinearRegressor):
     def fit(self, X: Any, y: Any) -> SklearnSVR:
         """Fit libsvm's linear epsilon-SVR to the standardised ``X`` (n, p), ``y`` (n,)."""
         X, y = self._validated(X, y)
-        check_positive(self.C, "C")
-        check_non_negative(self.epsilon, "epsilon")
+        positive(self.C, "C")
+        non_negative(self.epsilon, "epsilon")
         started = time.perf_counter()
         Xs, ys, self.column_scale_, self.target_scale_ = standardise(X, y)
         from sklearn.svm import SVR

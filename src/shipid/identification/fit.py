@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping, Sequence
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
-from shipid.errors import InputError
+from shipid.errors import InputError, non_negative, positive
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator
 from shipid.identification.regression import RegressionProblem, build_problem
 from shipid.identification.remedies import Remedy, parse_remedy
@@ -63,8 +63,8 @@ def check_settings(method: str, C: Hyperparameter, epsilon: Hyperparameter) -> N
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     for equation in EQUATIONS:
-        _estimators().check_positive(_per_equation(C, equation), "C")
-        _estimators().check_non_negative(_per_equation(epsilon, equation), "epsilon")
+        positive(_per_equation(C, equation), "C")
+        non_negative(_per_equation(epsilon, equation), "epsilon")
 
 
 def make_estimator(method: str, C: float = 1e8, epsilon: float = 0.0) -> RegressorMixin:

@@ -84,7 +84,7 @@ class SVRSolution:
         return self.primal - self.dual
 
 
-def svr_objective(
+def primal_objective(
     A: NDArray[np.float64],
     y: NDArray[np.float64],
     q: NDArray[np.float64],
@@ -95,7 +95,7 @@ def svr_objective(
     return float(0.5 * z @ (q * z) + np.maximum(np.abs(y - A @ z) - eps, 0.0).sum())
 
 
-def svr_dual_objective(
+def dual_objective(
     A: NDArray[np.float64],
     y: NDArray[np.float64],
     q: NDArray[np.float64],
@@ -288,8 +288,8 @@ def solve_svr(
     for iteration in range(1, max_iter + 1):
         x = _mehrotra_step(A, y, q, eps, x)
         beta = feasible_dual(A, q, x.l1 - x.l2)
-        primal = svr_objective(A, y, q, eps, x.z)
-        dual = svr_dual_objective(A, y, q, eps, beta)
+        primal = primal_objective(A, y, q, eps, x.z)
+        dual = dual_objective(A, y, q, eps, beta)
         converged = primal - dual <= tol * max(primal, scale)
         if best is None or primal - dual < best.gap:
             best = SVRSolution(x.z, beta, primal, dual, iteration, converged)

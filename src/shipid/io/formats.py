@@ -17,7 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from shipid.errors import InputError
+from shipid.errors import InputError, positive
 
 REQUIRED_CHANNELS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta")
 OPTIONAL_CHANNELS: tuple[str, ...] = ("delta_c", "n")
@@ -232,12 +232,7 @@ def _integer(table: dict[str, Any], key: str, origin: str, default: int, minimum
 def _positive(table: dict[str, Any], key: str, section: str, origin: str) -> float | None:
     if key not in table:
         return None
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-        raise InputError(f"{origin}: {section}.{key} must be a positive number, got {value!r}")
-    if not math.isfinite(value):
-        raise InputError(f"{origin}: {section}.{key} must be finite, got {value!r}")
-    return float(value)
+    return positive(table[key], f"{origin}: {section}.{key}")
 
 
 def _choice(
