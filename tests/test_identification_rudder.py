@@ -92,3 +92,18 @@ def test_actuator_response_ramps_then_lags(mariner):
     # 30 deg at 5 deg/s: on the rate limit until 5 deg short (5 s), then exp(-(t - 5) / 1 s)
     np.testing.assert_allclose(angle[:3], np.radians([0.0, 5.0, 25.0]))
     np.testing.assert_allclose(angle[3], rad(30 - 5 * math.exp(-2.0)))
+
+
+def test_closed_form_actuator_agrees_with_the_simulated_one(mariner):
+    """The reconstruction's closed-form response and the kernel's integrated actuator are two
+    models of one rudder: after each order they must give the same angle."""
+    orders = np.array([0.0, 1.3, 21.7])  # s: off the sample grid
+    commands = np.radians([0.0, 30.0, -10.0])
+    sequence = RudderSequence(orders, commands, interpolation="previous")
+    trial = simulate(mariner, sequence, duration=40, rate=40)
+    for k, (order, command) in enumerate(zip(orders[1:], commands[1:], strict=True), start=1):
+        stop = orders[k + 1] if k + 1 < len(orders) else trial.t[-1] + 1
+        after = (trial.t >= order) & (trial.t < stop)
+        start = float(np.interp(order, trial.t, trial.delta))
+        expected = actuator_response(start, command, trial.t[after] - order, mariner.rudder)
+        np.testing.assert_allclose(trial.delta[after], expected, rtol=0, atol=rad(1e-6))
