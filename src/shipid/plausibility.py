@@ -96,15 +96,37 @@ def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | 
             )
 
 
+def heading_and_rate_integral(
+    t: NDArray[np.float64], psi: NDArray[np.float64], r: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The unwrapped heading change since the first sample, ``D``, and the trapezoidal
+    integral of r, ``P``, at every later sample: shape (n - 1,) each, rad (t in s, psi in rad,
+    r in rad/s, shape (n,))."""
+    steps, turned = _steps(t, psi, r)
+    return np.cumsum(steps), np.cumsum(turned)
+
+
+def _steps(
+    t: NDArray[np.float64], psi: NDArray[np.float64], r: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Each sample's unwrapped heading step and its trapezoidal ``r dt``, rad, shape (n - 1,)."""
+    return np.diff(np.unwrap(psi)), 0.5 * (r[1:] + r[:-1]) * np.diff(t)
+
+
+def rate_ratio(change: NDArray[np.float64], integral: NDArray[np.float64]) -> float:
+    """Least-squares ratio ``k = <D, P> / <P, P>`` of the heading change to the integral of r
+    (1 when they agree; inf when r never turns)."""
+    power = float(integral @ integral)
+    return float(change @ integral) / power if power > 0 else math.inf
+
+
 def _check_heading(data: NDArray[np.float64], source: str) -> None:
-    t, psi, r = data[:, _T], np.unwrap(data[:, _PSI]), data[:, _R]
-    steps = np.diff(psi)
-    turned = 0.5 * (r[1:] + r[:-1]) * np.diff(t)
+    t, psi, r = data[:, _T], data[:, _PSI], data[:, _R]
+    steps, turned = _steps(t, psi, r)
     change, integral = np.cumsum(steps), np.cumsum(turned)
     largest_change, largest_integral = np.max(np.abs(change)), np.max(np.abs(integral))
     turning = max(largest_change, largest_integral) >= MIN_TURN  # else too little to compare
-    power = float(integral @ integral)
-    ratio = float(change @ integral) / power if power > 0 else math.inf
+    ratio = rate_ratio(change, integral)
     low, high = RATIO_RANGE if turning else (-math.inf, math.inf)
     evidence = (
         f"largest heading change {largest_change:.4g}, largest integral of r "

@@ -16,11 +16,11 @@ from numpy.typing import NDArray
 from scipy.integrate import cumulative_trapezoid
 
 from shipid.errors import InputError
+from shipid.plausibility import MIN_TURN, heading_and_rate_integral, rate_ratio
 
 MUCH_BETTER = 3.0  # the other frame fits the track this many times better ...
 MATTERS = 0.01  # ... and the declared frame misses by this fraction of the track length
 YAW_MISMATCH = 0.25  # relative RMS difference of r and dpsi/dt that warrants a warning
-_BLOCKS = 50  # heading increments are compared over this many blocks of the record
 
 
 class TrialConsistencyWarning(UserWarning):
@@ -72,35 +72,20 @@ def check_velocity_frame(
         )
 
 
-def yaw_rate_ratio(
-    t: NDArray[np.float64], psi: NDArray[np.float64], r: NDArray[np.float64]
-) -> tuple[float, float]:
-    """Least-squares ratio of the integral of r to the heading change, and the relative misfit.
-
-    Compared over :data:`_BLOCKS` blocks of the record (robust to rounded headings); t (s),
-    psi (rad, unwrapped), r (rad/s).  Returns (ratio, relative RMS misfit); (nan, nan) when
-    the heading does not change.
-    """
-    edges = np.linspace(0, len(t) - 1, min(_BLOCKS, len(t) - 1) + 1).astype(int)
-    turned = np.diff(psi[edges])
-    integrated = np.diff(cumulative_trapezoid(r, t, initial=0.0)[edges])
-    scale = float(np.sum(turned**2))
-    if scale == 0.0:
-        return math.nan, math.nan
-    ratio = float(np.sum(turned * integrated) / scale)
-    return ratio, float(np.sqrt(np.sum((integrated - turned) ** 2) / scale))
-
-
 def check_yaw_rate(
     t: NDArray[np.float64], psi: NDArray[np.float64], r: NDArray[np.float64], source: str
 ) -> None:
-    """Reject r (rad/s) that is dpsi/dt off by the degree factor; warn when it disagrees.
+    """Reject r (rad/s) that is dpsi/dt off by the degree factor, naming the format keys to
+    check; warn when they disagree by more than :data:`YAW_MISMATCH` (relative RMS of the
+    integral of r against the heading change, as in :mod:`shipid.plausibility`).
 
-    t (s), psi (rad, unwrapped), r (rad/s), shape (n,).
+    t (s), psi (rad), r (rad/s), shape (n,).
     """
-    ratio, misfit = yaw_rate_ratio(t, psi, r)
-    if not math.isfinite(ratio):
-        return
+    change, integral = heading_and_rate_integral(t, psi, r)
+    if max(np.max(np.abs(change)), np.max(np.abs(integral))) < MIN_TURN:
+        return  # too little turning to compare
+    ratio = 1.0 / rate_ratio(change, integral)  # r over dpsi/dt
+    misfit = float(np.linalg.norm(integral - change)) / max(float(np.linalg.norm(change)), 1e-300)
     for factor, hint in (
         (180 / math.pi, "deg/s declared rad/s, or psi in rad declared deg"),
         (math.pi / 180, "rad/s declared deg/s, or psi in deg declared rad"),
