@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from shipid import InputError, RudderSequence, Turning, ZigZag, simulate
+from shipid import InputError, RudderSequence, Trial, Trials, Turning, ZigZag, simulate
 from shipid.dynamics import ship_parameters, state_derivative
 from shipid.model import model_from_spec
 from shipid.terms import TERMS, kernel_tables
@@ -152,6 +152,17 @@ def test_batch_equals_single_runs_and_broadcasts_coefficients(mariner):
     assert not np.array_equal(runs[0].u, runs[1].u)
     with pytest.raises(InputError, match="cannot be paired"):
         simulate(mariner, manoeuvres[:2], coefficients=sets)
+
+
+def test_a_batch_is_a_typed_collection_with_a_table_and_a_figure(mariner):
+    batch = simulate(mariner, [Turning(rad(20)), ZigZag(rad(10), rad(10))], duration=60)
+    assert isinstance(batch, Trials) and isinstance(batch, list) and len(batch) == 2
+    assert isinstance(simulate(mariner, Turning(rad(20)), duration=60), Trial)
+    frame = batch.to_dataframe()
+    assert list(frame.columns[:2]) == ["trial", "t"] and len(frame) == 2 * 120
+    assert list(frame["trial"].unique()) == [trial.name for trial in batch]
+    np.testing.assert_array_equal(frame[frame["trial"] == batch[1].name]["psi"], batch[1].psi)
+    assert len(batch.plot(ship=mariner).axes) == 5  # track, heading, rudder, two differences
 
 
 def test_rudder_sequence_interpolation(mariner):

@@ -25,7 +25,7 @@ _EXPORTS = {
     "shipid.ship": ("Ship", "load_coefficients", "load_ship"),
     "shipid.simulate": ("simulate",),
     "shipid.terms": ("COEFFICIENT_NAMES", "TERMS"),
-    "shipid.trial": ("COLUMNS", "Trial"),
+    "shipid.trial": ("COLUMNS", "Trial", "Trials"),
 }
 
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from shipid.ship import Ship, load_coefficients, load_ship
     from shipid.simulate import simulate
     from shipid.terms import COEFFICIENT_NAMES, TERMS
-    from shipid.trial import COLUMNS, Trial
+    from shipid.trial import COLUMNS, Trial, Trials
 
 __all__ = [
     "COEFFICIENT_NAMES",
@@ -50,6 +50,7 @@ __all__ = [
     "Ship",
     "Trial",
     "TrialConsistencyWarning",
+    "Trials",
     "Turning",
     "ZigZag",
     "criteria",

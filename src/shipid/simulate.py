@@ -37,7 +37,7 @@ from shipid.manoeuvres import (
     validate_against_limit,
 )
 from shipid.ship import Ship
-from shipid.trial import COLUMNS, Trial
+from shipid.trial import COLUMNS, Trial, Trials
 
 _N_OUTPUT = 8  # x, y, psi, u, v, r, delta, delta_c
 
@@ -154,7 +154,7 @@ def simulate(
     coefficients: ArrayLike | None = None,
     max_step: float = 0.05,
     initial: ArrayLike | None = None,
-) -> Trial | list[Trial]:
+) -> Trial | Trials:
     """Simulate one manoeuvre, or a batch, with the ship's (or given) coefficients.
 
     Parameters
@@ -179,8 +179,9 @@ def simulate(
 
     Returns
     -------
-    Trial or list of Trial
-        A single trial when one manoeuvre and at most one coefficient vector were given.
+    Trial or Trials
+        A single trial when one manoeuvre and at most one coefficient vector were given, else
+        a :class:`~shipid.trial.Trials` (a list, with ``to_dataframe()`` and ``plot()``).
     """
     single = not isinstance(manoeuvre, Sequence) and (
         coefficients is None or np.ndim(coefficients) == 1
@@ -190,7 +191,7 @@ def simulate(
     starts = _initial_states(initial)
     single = single and len(starts) == 1
     trials, _ = _simulate_batch(ship, manoeuvres, sets, starts, duration, rate, max_step)
-    return trials[0] if single else trials
+    return trials[0] if single else Trials(trials)
 
 
 def simulate_sensitivities(

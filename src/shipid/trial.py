@@ -22,7 +22,7 @@ last when present); Parquet files the same columns.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -36,6 +36,9 @@ from shipid.plausibility import check_angle_channels
 
 if TYPE_CHECKING:
     import pandas as pd
+    from matplotlib.figure import Figure
+
+    from shipid.ship import Ship
 
 COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c", "U")
 OPTIONAL_COLUMNS: tuple[str, ...] = ("n",)
@@ -206,6 +209,30 @@ def _read_table(path: Path, reader: Callable[[Path], pd.DataFrame]) -> pd.DataFr
         return reader(path)
     except Exception as err:  # pandas/pyarrow raise many types for unreadable files
         raise InputError(f"{path}: cannot be read as a trial table ({err})") from None
+
+
+class Trials(list[Trial]):
+    """Several trials, as :func:`shipid.simulate.simulate` returns a batch: a list of
+    :class:`Trial` with a table of all of them and a comparison figure."""
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """All trials stacked: a ``trial`` column (each trial's name), then :data:`COLUMNS`
+        (and ``n`` where present)."""
+        import pandas as pd
+
+        frames = [trial.to_dataframe() for trial in self]
+        for trial, frame in zip(self, frames, strict=True):
+            frame.insert(0, "trial", trial.name)
+        return pd.concat(frames, ignore_index=True)
+
+    def plot(
+        self, labels: Sequence[str] | None = None, title: str = "", ship: Ship | None = None
+    ) -> Figure:
+        """The trials compared in one figure, the first the reference
+        (:func:`shipid.plotting.trial_figure`): meant for one manoeuvre run several ways."""
+        from shipid.plotting import trial_figure
+
+        return trial_figure(self, labels, title=title, ship=ship)
 
 
 def check_trial_data(
