@@ -1,4 +1,5 @@
-"""Shared fixtures: the Mariner, its variants, and a headless Chromium for the report."""
+"""Shared fixtures (built by the cached functions of ``support.py``): the Mariner, its
+variants, and a headless Chromium for the report."""
 
 from __future__ import annotations
 
@@ -8,12 +9,14 @@ import subprocess
 
 import pytest
 
-from shipid import Ship, load_ship
+import support
+from shipid import Ship
 
 
 @pytest.fixture(scope="session")
 def mariner() -> Ship:
-    return load_ship("mariner")
+    """The Mariner of ``ships/mariner.toml`` (the same object as :func:`support.mariner`)."""
+    return support.mariner()
 
 
 @pytest.fixture(scope="session")

@@ -20,6 +20,8 @@ from shipid.study import (
     run_study_folder,
 )
 
+pytestmark = pytest.mark.slow  # end to end: studies on every executor
+
 SHORT = StudySettings(training_duration=150, turn_duration=400, zigzag_duration=250, n_jobs=1)
 CHEAP = ["ols:central4", "lad:central4"]
 """A tiny study: 1 level, 1 seed, 2 cheap methods on short trials (2 cells)."""

@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from identification_fixtures import mariner, training_trials
 from shipid.errors import InputError
 from shipid.identification import build_problem
 from shipid.metrics import trial_metrics
 from shipid.noise import parse_noise
 from shipid.plausibility import check_angle_channels
 from shipid.trial import COLUMNS, Trial
+from support import mariner, training_trials
 
 
 def _with(trial, **columns):

@@ -107,6 +107,7 @@ def test_one_level_is_drawn_as_bars_and_several_as_lines(tiny):
     assert all(len(ax.lines) == len(METHODS) and not ax.patches for ax in several.axes)
 
 
+@pytest.mark.slow
 def test_study_is_deterministic_bit_for_bit(tiny, tmp_path):
     again = run_noise_study([0.0, 0.01], 2, METHODS, settings=TINY)  # and in one process
     pd.testing.assert_frame_equal(again.runs, tiny.runs, check_exact=True)
@@ -117,6 +118,7 @@ def test_study_is_deterministic_bit_for_bit(tiny, tmp_path):
     assert (tmp_path / "a" / "noise_study.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_cli_happy_path_and_bad_input(tmp_path):
     runner = CliRunner()
     out = tmp_path / "study"
@@ -151,6 +153,7 @@ def test_major_coefficients_are_the_large_force_terms():
     assert not {"Yvdd", "Nvdd", "Y0", "N0"} & set(major)
 
 
+@pytest.mark.slow
 def test_a_kept_refinement_carries_its_uncertainty_and_keeps_structured_ties():
     ship = load_ship("mariner")
     clean = simulate(ship, paper_training_set(), duration=120)

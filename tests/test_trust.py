@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from identification_fixtures import mariner, training_problem, training_trials
 from shipid import Turning, simulate
 from shipid.cli import app
 from shipid.errors import InputError
@@ -17,6 +16,7 @@ from shipid.identification import build_problem, fit_problem
 from shipid.identification.regression import check_identifiable
 from shipid.metrics import trial_metrics, turning_metrics
 from shipid.trial import COLUMNS, Trial
+from support import mariner, training_problem, training_trials
 
 
 def test_a_turn_on_the_wrong_side_of_its_track_has_no_diameter_and_no_verdict():

@@ -9,11 +9,11 @@ import warnings
 import numpy as np
 import pytest
 
-from io_fixtures import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
 from shipid.errors import InputError
 from shipid.io import TrialConsistencyWarning, import_trial, import_trials
 from shipid.ship import load_ship
 from shipid.trial import COLUMNS, Trial
+from support import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
 
 
 def _import(tmp_path, data, source_options=None, **tables):

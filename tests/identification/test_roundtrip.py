@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from identification_fixtures import mariner, training_problem, training_trials
 from shipid.identification import fit_problem
 from shipid.manoeuvres import paper_training_set
 from shipid.simulate import simulate
+from support import mariner, training_problem, training_trials
 
 
 def test_svr_with_five_point_derivatives_recovers_every_coefficient():

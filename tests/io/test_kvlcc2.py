@@ -5,15 +5,14 @@ dpsi/dt = r, orders at the nominal rudder angles from a (possibly offset) neutra
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from shipid.io import import_trials
+from support import KVLCC2_DATA as DATA
 
-DATA = (Path(__file__).parents[1] / "../shared/data/kvlcc2").resolve()
 pytestmark = pytest.mark.skipif(not DATA.is_dir(), reason=f"no KVLCC2 data at {DATA}")
 COUNTS = {"marin": 6, "hsva": 13}
 

@@ -6,13 +6,13 @@ from functools import cache
 import numpy as np
 import pytest
 
-from identification_fixtures import mariner
 from shipid.errors import InputError
 from shipid.identification import KinematicSmoother, build_problem, derivative_estimator
 from shipid.identification.state_estimation import noise_sigma
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.noise import NoiseModel
 from shipid.simulate import simulate
+from support import mariner
 
 DURATION = 200.0
 

@@ -1,19 +1,82 @@
-"""Shared data for the import tests: a simulated zig-zag and writers of synthetic source files."""
+"""Shared test data and helpers: the Mariner and the paper's training set (simulated once),
+and writers of synthetic measured-trial sources and format files for the import tests.
+
+One mechanism: data are built once by the cached functions here; ``conftest.py`` exposes the
+ones tests take as fixtures.
+"""
 
 from __future__ import annotations
 
 import copy
 import json
+import math
+from collections.abc import Iterable
 from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from shipid.manoeuvres import ZigZag
-from shipid.ship import load_ship
+from shipid.identification import RegressionProblem, build_problem
+from shipid.manoeuvres import Turning, ZigZag, paper_training_set
+from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.trial import Trial
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+KVLCC2_DATA = (REPOSITORY / ".." / "shared" / "data" / "kvlcc2").resolve()
+"""The SIMMAN 2008 KVLCC2 free-running tests, beside the repository when present."""
+
+
+# -- the Mariner and the paper's training set --------------------------------------------------
+
+
+@cache
+def mariner() -> Ship:
+    return load_ship("mariner")
+
+
+@cache
+def training_trials() -> tuple[Trial, ...]:
+    """35 deg turn and 10/10, 15/15, 20/20 zig-zags: 300 s at 2 Hz, 2400 samples."""
+    trials = simulate(mariner(), paper_training_set(), duration=300, rate=2)
+    assert isinstance(trials, list)
+    return tuple(trials)
+
+
+@cache
+def training_problem(derivative: str = "central4") -> RegressionProblem:
+    return build_problem(training_trials(), mariner(), derivative)
+
+
+SHORT = [
+    ZigZag(math.radians(20), math.radians(20)),
+    ZigZag(math.radians(10), math.radians(10), first="port"),
+    Turning(math.radians(35)),
+]
+"""Three short manoeuvres for the refinement tests (both turning directions)."""
+
+
+@cache
+def short_trials(ship_name: str = "mariner", **changes: float) -> tuple[Trial, ...]:
+    """:data:`SHORT`, 120 s at 2 Hz, simulated with the ship's coefficients ``changes`` applied."""
+    ship = load_ship(ship_name).with_coefficients(changes)
+    trials = simulate(ship, SHORT, duration=120, rate=2)
+    assert isinstance(trials, list)
+    return tuple(trials)
+
+
+def write_trials(folder: Path, trials: Iterable[Trial]) -> list[Path]:
+    """Write trials as ``<name>.csv`` into ``folder``; their paths, in order."""
+    paths = []
+    for trial in trials:
+        path = folder / f"{trial.name}.csv"
+        trial.write(path)
+        paths.append(path)
+    return paths
+
+
+# -- synthetic measured-trial sources (import tests) ---------------------------------------------
 
 SOURCE_NAMES = ["time", "X", "Y", "HDG", "UU", "VV", "R", "RUD", "CMD"]
 CHANNEL_OF = dict(
@@ -42,7 +105,7 @@ BASE_FORMAT: dict[str, dict[str, Any]] = {
 def zigzag() -> Trial:
     """The Mariner's 10/10 zig-zag, first execute at 10 s, 200 s at 4 Hz."""
     plan = ZigZag(np.radians(10), np.radians(10), execute_time=10.0)
-    trial = simulate(load_ship("mariner"), plan, duration=200, rate=4)
+    trial = simulate(mariner(), plan, duration=200, rate=4)
     assert isinstance(trial, Trial)
     return trial
 

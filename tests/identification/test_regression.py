@@ -7,7 +7,6 @@ from types import MappingProxyType
 import numpy as np
 import pytest
 
-from identification_fixtures import mariner, training_problem, training_trials
 from shipid.dynamics import polynomial_forces, ship_parameters, state_derivative
 from shipid.errors import InputError
 from shipid.identification import DerivativeEstimate, LeastSquares, build_problem, fit_problem
@@ -17,6 +16,7 @@ from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.terms import EQUATIONS, TERMS, kernel_tables, terms_of
 from shipid.trial import COLUMNS, Trial
+from support import mariner, training_problem, training_trials
 
 
 class ExactAccelerations:

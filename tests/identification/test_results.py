@@ -6,11 +6,11 @@ import math
 import pandas as pd
 import pytest
 
-from identification_fixtures import mariner, training_problem
 from shipid.errors import InputError
 from shipid.identification import IdentifiedCoefficients, fit_problem
 from shipid.ship import load_coefficients
 from shipid.terms import COEFFICIENT_NAMES, terms_of
+from support import mariner, training_problem
 
 
 @pytest.fixture(scope="module")

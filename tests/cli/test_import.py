@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from typer.testing import CliRunner
 
-from io_fixtures import source_columns, write_format, write_source, zigzag
 from shipid.cli import app
 from shipid.trial import Trial
+from support import source_columns, write_format, write_source, zigzag
 
 runner = CliRunner()
 

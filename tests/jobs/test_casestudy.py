@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from io_fixtures import format_dict, source_columns, toml_text, write_source
 from shipid.cli import app
 from shipid.errors import InputError
 from shipid.jobs.casestudy.case import load_case, run_case
@@ -18,9 +17,11 @@ from shipid.jobs.casestudy.report import write_case
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate
+from support import KVLCC2_DATA, format_dict, source_columns, toml_text, write_source
+
+pytestmark = pytest.mark.slow  # end to end: case studies run and written
 
 rad = math.radians
-KVLCC2_DATA = Path(__file__).parents[1] / ".." / "shared" / "data" / "kvlcc2"
 
 
 def _write_trials(folder: Path, manoeuvres, duration: float) -> None:
@@ -134,7 +135,6 @@ def test_unknown_case_and_keys_are_named(case_folder):
         load_case(case_folder / "extra.toml")
 
 
-@pytest.mark.slow
 @pytest.mark.skipif(not KVLCC2_DATA.is_dir(), reason="the KVLCC2 data are not beside the repo")
 def test_kvlcc2_case_predicts_the_marin_turns_without_divergence():
     result = run_case(load_case("kvlcc2"), KVLCC2_DATA)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from identification_fixtures import training_trials, write_trials
 from shipid.cli import app
 from shipid.ship import load_coefficients
 from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
+from support import training_trials, write_trials
 
 runner = CliRunner()
 

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from identification_fixtures import training_trials, write_trials
 from shipid.cli import app
 from shipid.cli._app import reports_input_errors
 from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
+from support import training_trials, write_trials
 
 runner = CliRunner()
 

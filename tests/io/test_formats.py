@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from io_fixtures import format_dict, toml_text, write_format
 from shipid.errors import InputError
 from shipid.io import BUILTIN_FORMATS, load_format, parse_format
+from support import format_dict, toml_text, write_format
 
 
 @pytest.mark.parametrize("name", BUILTIN_FORMATS)

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from identification_fixtures import mariner, training_problem, training_trials
 from shipid.cli import app
 from shipid.errors import InputError
 from shipid.identification import (
@@ -21,6 +20,7 @@ from shipid.identification import (
 )
 from shipid.identification.remedies import MARINER_PMM_TIES, parse_ties
 from shipid.terms import COEFFICIENT_NAMES, EQUATIONS
+from support import mariner, training_problem, training_trials
 
 
 def test_noise_injection_perturbs_varying_columns_by_the_level_and_is_seeded():

@@ -5,10 +5,11 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from identification_fixtures import write_trials
 from shipid.cli import app
 from shipid.identification.remedies import MARINER_PMM_TIES
-from test_identification_refine import short_trials
+from support import short_trials, write_trials
+
+pytestmark = pytest.mark.slow  # end to end: identify --refine runs
 
 runner = CliRunner()
 

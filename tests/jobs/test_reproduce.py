@@ -19,6 +19,8 @@ from shipid.jobs.reproduce import PAPER, QUICK, Settings, reproduce
 from shipid.jobs.reproduce import run as reproduce_run
 from shipid.terms import COEFFICIENT_NAMES
 
+pytestmark = pytest.mark.slow  # end to end: a short reproduction
+
 TRAINING = [
     "turning_35_starboard",
     "zigzag_10_10_starboard",

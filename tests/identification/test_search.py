@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from identification_fixtures import mariner, training_problem, training_trials
 from shipid.errors import InputError
 from shipid.identification import build_problem, search_hyperparameters
 from shipid.identification.search import held_out_score
 from shipid.terms import EQUATIONS
+from support import mariner, training_problem, training_trials
 
 C_GRID = (1e3, 1e8)
 EPS_GRID = (0.0, 1e-6)

@@ -1,7 +1,6 @@
 """Output-error refinement on short clean trials: improvement, rejection, divergence, sameness."""
 
 import math
-from functools import cache
 
 import numpy as np
 import pytest
@@ -16,22 +15,12 @@ from shipid.identification.refine import (
     make_segments,
     refine,
 )
-from shipid.manoeuvres import Turning, ZigZag
 from shipid.noise import parse_noise
-from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
+from support import SHORT, short_trials
 
 rad = math.radians
-SHORT = [ZigZag(rad(20), rad(20)), ZigZag(rad(10), rad(10), first="port"), Turning(rad(35))]
-
-
-@cache
-def short_trials(ship_name="mariner", **changes):
-    ship = load_ship(ship_name).with_coefficients(changes)
-    trials = simulate(ship, SHORT, duration=120, rate=2)
-    assert isinstance(trials, list)
-    return tuple(trials)
 
 
 def coefficients(ship, vector, method="perturbed"):

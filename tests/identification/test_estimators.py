@@ -8,7 +8,6 @@ from sklearn.model_selection import GridSearchCV
 from sklearn.svm import SVR
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from identification_fixtures import training_problem
 from shipid.errors import InputError
 from shipid.identification import (
     CrossValidatedRidge,
@@ -22,6 +21,7 @@ from shipid.identification import (
 )
 from shipid.identification.svr_solver import dual_objective, feasible_dual
 from shipid.terms import EQUATIONS
+from support import training_problem
 
 
 @parametrize_with_checks(
