@@ -11,11 +11,11 @@ from distributed import LocalCluster
 
 from shipid.errors import InputError
 from shipid.executor import Executor, ProgressLine, task_key
+from shipid.identification import Pipeline
 from shipid.ship import load_ship
 from shipid.study import (
     StudySettings,
     cell_key,
-    parse_method,
     run_noise_study,
     run_study_folder,
 )
@@ -76,7 +76,7 @@ def test_cells_are_written_as_they_finish_and_a_resume_computes_only_missing_one
     assert files_seen == [(0, 2, 0), (1, 2, 1), (2, 2, 2)]  # each cell on disk when reported
     assert first.computed == 2
     _assert_same_study(first, serial)  # tables assembled from the cell files
-    lost = tmp_path / f"{cell_key(_mariner(), 0.01, 0, parse_method(CHEAP[1]), SHORT)}.json"
+    lost = tmp_path / f"{cell_key(_mariner(), 0.01, 0, Pipeline.from_spec(CHEAP[1]), SHORT)}.json"
     lost.unlink()  # as if interrupted before the second cell finished
     resumed = run_noise_study([0.01], 1, CHEAP, settings=SHORT, cells=tmp_path)
     assert resumed.computed == 1 and lost.exists()
@@ -86,14 +86,14 @@ def test_cells_are_written_as_they_finish_and_a_resume_computes_only_missing_one
 
 
 def test_cell_keys_change_with_every_input_and_only_then():
-    ship, spec = _mariner(), parse_method("ols:central4")
+    ship, spec = _mariner(), Pipeline.from_spec("ols:central4")
     key = cell_key(ship, 0.01, 0, spec, SHORT)
-    assert key == cell_key(_mariner(), 0.01, 0, parse_method("ols:central4"), SHORT)
+    assert key == cell_key(_mariner(), 0.01, 0, Pipeline.from_spec("ols:central4"), SHORT)
     assert key == cell_key(ship, 0.01, 0, spec, replace(SHORT, n_jobs=2))  # not an input
     others = [
         cell_key(ship, 0.02, 0, spec, SHORT),
         cell_key(ship, 0.01, 1, spec, SHORT),
-        cell_key(ship, 0.01, 0, parse_method("ols:central"), SHORT),
+        cell_key(ship, 0.01, 0, Pipeline.from_spec("ols:central"), SHORT),
         cell_key(ship, 0.01, 0, spec, replace(SHORT, rate=4.0)),
         cell_key(
             ship.with_coefficients({"Yv": ship.coefficients["Yv"] * 1.01}), 0.01, 0, spec, SHORT

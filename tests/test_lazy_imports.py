@@ -42,8 +42,18 @@ def test_registries_have_the_names_the_command_line_offers():
         "from shipid.identification.names import DERIVATIVE_NAMES, METHOD_NAMES\n"
         "from shipid.identification.derivatives import DERIVATIVES, describe\n"
         "from shipid.identification.fit import METHODS\n"
-        "kalman = DERIVATIVES['kalman']()\n"  # imports the smoother, which registers itself
+        "kalman = DERIVATIVES['kalman']()\n"  # imports the smoother on first lookup
         "print(tuple(METHODS) == METHOD_NAMES, tuple(DERIVATIVES) == DERIVATIVE_NAMES,"
         " type(kalman) is DERIVATIVES['kalman'], describe(kalman).startswith('kalman'))"
     )
     assert _fresh(code) == "True True True True"
+
+
+def test_the_derivative_registry_names_the_smoother_without_importing_it():
+    code = (
+        "import sys\n"
+        "from shipid.identification.derivatives import DERIVATIVES, FivePointDifference, describe\n"
+        "print(list(DERIVATIVES)[-1], describe(FivePointDifference()),"
+        " 'shipid.identification.state_estimation' in sys.modules, 'numba' in sys.modules)"
+    )
+    assert _fresh(code) == "kalman central4 False False"

@@ -9,21 +9,19 @@ from typer.testing import CliRunner
 
 from shipid.cli import app
 from shipid.errors import InputError
-from shipid.identification import IdentifiedCoefficients
+from shipid.identification import IdentifiedCoefficients, OutputErrorSettings, Pipeline
+from shipid.identification import pipeline as pipeline_module
+from shipid.identification.refine import Refinement
 from shipid.identification.remedies import MARINER_PMM_TIES
 from shipid.manoeuvres import paper_training_set
 from shipid.noise import NoiseModel
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.study import (
-    POST_STEPS,
-    MethodSpec,
     StudySettings,
     check_levels,
     check_seeds,
     major_coefficients,
-    parse_method,
-    run_method,
     run_noise_study,
     study_figure,
     write_study,
@@ -39,30 +37,43 @@ def tiny():
 
 
 def test_method_specs_parse_to_canonical_labels():
-    assert parse_method("svr:spline") == MethodSpec("svr", "spline")
-    spec = parse_method("ridge:kalman+noise-injection:0.02")
+    assert Pipeline.from_spec("svr:spline") == Pipeline("spline", "svr")
+    spec = Pipeline.from_spec("ridge:kalman+noise-injection:0.02")
     assert spec.remedy == "noise-injection:0.02"
     assert spec.label == "ridge:kalman+noise-injection:0.02"
+    assert (
+        Pipeline.from_spec("svr:spline+refine+structured").label == "svr:spline+structured+refine"
+    )
+    assert Pipeline.from_spec("ols:central4+none").label == "ols:central4"
 
 
 @pytest.mark.parametrize(
-    "spec", ["foo:central4", "svr:foo", "svr", "svr:spline+foo", "svr:spline+difference+structured"]
+    "spec",
+    [
+        "foo:central4",
+        "svr:foo",
+        "svr",
+        "svr:spline+foo",
+        "svr:spline+difference+structured",
+        "svr:spline+refine+refine",
+    ],
 )
 def test_bad_method_specs_are_input_errors(spec):
     with pytest.raises(InputError):
-        parse_method(spec)
+        Pipeline.from_spec(spec)
 
 
-def test_post_steps_run_after_the_regression(monkeypatch):
-    assert parse_method("svr:spline+refine").steps == ("refine",)
+def test_the_refinement_runs_after_the_regression(monkeypatch):
+    assert Pipeline.from_spec("svr:spline+refine").refine == OutputErrorSettings()
     with pytest.raises(InputError, match="bogus"):
-        parse_method("svr:spline+bogus")
+        Pipeline.from_spec("svr:spline+bogus")
 
-    def oracle(result, trials, ship, regress, remedy):  # stands in for refine: the truth
-        return IdentifiedCoefficients(values=dict(ship.coefficients), reference=result.reference)
+    def oracle(start, trials, ship, *args):  # stands in for refine: the truth, not kept
+        truth = IdentifiedCoefficients(values=dict(ship.coefficients), reference=start.reference)
+        return Refinement(truth, accepted=False, message="oracle", fit=None, held_out={})
 
-    monkeypatch.setitem(POST_STEPS, "refine", oracle)
-    assert parse_method("svr:spline+structured+refine").steps == ("refine",)
+    monkeypatch.setattr(pipeline_module, "_refine", oracle)
+    assert Pipeline.from_spec("svr:spline+structured+refine").refine is not None
     study = run_noise_study([0.02], [0], ["ols:central4", "ols:central4+refine"], settings=TINY)
     plain, refined = study.runs["coef_worst_pct"]
     assert plain > 1 and refined == 0
@@ -155,7 +166,7 @@ def test_a_kept_refinement_carries_its_uncertainty_and_keeps_structured_ties():
     ship = load_ship("mariner")
     clean = simulate(ship, paper_training_set(), duration=120)
     noisy = [NoiseModel(relative=0.005).apply(t, seed=i) for i, t in enumerate(clean)]
-    result = run_method(parse_method("svr:spline+structured+refine"), noisy, ship)
+    result = Pipeline.from_spec("svr:spline+structured+refine").fit(noisy, ship)
     assert result.diagnostics["refinement"]["accepted"], result.diagnostics["refinement"]
     uncertainty = result.diagnostics["uncertainty"]
     for tie in MARINER_PMM_TIES:

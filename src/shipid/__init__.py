@@ -18,6 +18,7 @@ from shipid._lazy import lazy_exports
 
 _EXPORTS = {
     "shipid.errors": ("InputError",),
+    "shipid.identification.pipeline": ("Pipeline",),
     "shipid.io": ("TrialConsistencyWarning", "import_trial", "import_trials", "load_format"),
     "shipid.manoeuvres": ("RudderSequence", "Turning", "ZigZag", "paper_training_set"),
     "shipid.metrics": ("criteria", "trial_metrics", "turning_metrics", "zigzag_metrics"),
@@ -32,6 +33,7 @@ __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 
 if TYPE_CHECKING:
     from shipid.errors import InputError
+    from shipid.identification.pipeline import Pipeline
     from shipid.io import TrialConsistencyWarning, import_trial, import_trials, load_format
     from shipid.manoeuvres import RudderSequence, Turning, ZigZag, paper_training_set
     from shipid.metrics import criteria, trial_metrics, turning_metrics, zigzag_metrics
@@ -46,6 +48,7 @@ __all__ = [
     "COLUMNS",
     "TERMS",
     "InputError",
+    "Pipeline",
     "RudderSequence",
     "Ship",
     "Trial",

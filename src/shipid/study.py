@@ -7,14 +7,11 @@ coefficient errors against the ship's own and by predictions of manoeuvres not i
 set (:data:`HELD_OUT`: 35 deg turns to port and starboard, 20/10 and 30/30 zig-zags), simulated
 with the identified and the true coefficients (:func:`shipid.validation.validate`).
 
-A method spec is ``ESTIMATOR:DERIVATIVE[+REMEDY][+STEP...]`` (:func:`parse_method`):
-an estimator of :data:`~shipid.identification.fit.METHODS`, a derivative method of
-:data:`~shipid.identification.derivatives.DERIVATIVES`, optionally one drift remedy
-(:func:`~shipid.identification.remedies.parse_remedy`; the CLI separates methods by commas, so
-custom ties are for the Python API) and post-regression steps by name from :data:`POST_STEPS`,
-applied in order to the regression estimate: ``+refine`` runs the output-error refinement
-(:func:`shipid.identification.refine.refine`, 10-30 s per run on the training set), which
-keeps the ties of a ``structured`` remedy.
+A method is a :class:`~shipid.identification.pipeline.Pipeline` named by its spec
+``ESTIMATOR:DERIVATIVE[+REMEDY][+refine]`` (:meth:`Pipeline.from_spec
+<shipid.identification.pipeline.Pipeline.from_spec>`; the CLI separates methods by commas, so
+custom ties are for the Python API): ``+refine`` runs the output-error refinement (10-30 s per
+run on the training set), which keeps the ties of a ``structured`` remedy.
 
 Seeds: trial ``i`` of seed ``s`` is perturbed with the seed drawn from
 ``numpy.random.SeedSequence([s, i])``, the same at every level (common random numbers: the
@@ -48,19 +45,9 @@ import pandas as pd
 from shipid.errors import InputError
 from shipid.executor import Executor, task_key
 from shipid.files import atomic_output, staged_directory
-from shipid.identification import (
-    DERIVATIVES,
-    METHODS,
-    IdentifiedCoefficients,
-    RegressionProblem,
-    build_problem,
-    fit_problem,
-    parse_remedy,
-    refinement_basis,
-)
-from shipid.identification.fit import subset_regression
-from shipid.identification.refine import refine
-from shipid.identification.uncertainty import attach, gauss_newton
+from shipid.identification import IdentifiedCoefficients
+from shipid.identification.pipeline import Pipeline
+from shipid.identification.regression import build_problem
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.model import Model
 from shipid.noise import NoiseModel
@@ -74,35 +61,6 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-Regression = Callable[[list[Trial]], IdentifiedCoefficients]
-"""A method's own regression, rerun on a subset of the trials."""
-
-PostStep = Callable[
-    [IdentifiedCoefficients, Sequence[Trial], Ship, Regression, Any], IdentifiedCoefficients
-]
-"""A step after the regression: (estimate, noisy training trials, ship, the regression that
-produced the estimate, the method's remedy or None) -> new estimate."""
-
-
-def _refine_step(
-    estimate: IdentifiedCoefficients,
-    trials: Sequence[Trial],
-    ship: Ship,
-    regress: Regression,
-    remedy: Any,
-) -> IdentifiedCoefficients:
-    """Output-error refinement, kept only if it predicts left-out trials better than the
-    regression rerun without them; a structured remedy's ties are kept.  A kept refinement
-    carries its Gauss-Newton uncertainty (and so its undetermined flags)."""
-    refinement = refine(estimate, trials, ship, regress=regress, basis=refinement_basis(remedy))
-    if not refinement.accepted:
-        return refinement.result
-    return attach(refinement.result, gauss_newton(refinement.fit))
-
-
-POST_STEPS: dict[str, PostStep] = {"refine": _refine_step}
-"""Post-regression steps by the name a method spec uses after ``+``."""
-
 HELD_OUT: tuple[Manoeuvre, ...] = (
     Turning(math.radians(35), side="port"),
     Turning(math.radians(35), side="starboard"),
@@ -110,59 +68,6 @@ HELD_OUT: tuple[Manoeuvre, ...] = (
     ZigZag(math.radians(30), math.radians(30)),
 )
 """Prediction manoeuvres; the starboard turn differs from the training turn in duration only."""
-
-
-@dataclass(frozen=True)
-class MethodSpec:
-    """One identification method of the study (see the module docstring).
-
-    Attributes
-    ----------
-    estimator : str
-        A key of :data:`~shipid.identification.fit.METHODS`.
-    derivative : str
-        A key of :data:`~shipid.identification.derivatives.DERIVATIVES`.
-    remedy : str
-        A remedy spec, ``"none"`` for none.
-    steps : tuple of str
-        Keys of :data:`POST_STEPS`, applied in order.
-    """
-
-    estimator: str
-    derivative: str
-    remedy: str = "none"
-    steps: tuple[str, ...] = ()
-
-    @property
-    def label(self) -> str:
-        """The canonical spec, e.g. ``"svr:spline+structured"``."""
-        extras = ([] if self.remedy == "none" else [self.remedy]) + list(self.steps)
-        return "+".join([f"{self.estimator}:{self.derivative}", *extras])
-
-
-def parse_method(spec: str) -> MethodSpec:
-    """A :class:`MethodSpec` from ``ESTIMATOR:DERIVATIVE[+REMEDY][+STEP...]``.
-
-    Raises
-    ------
-    InputError
-        On an unknown estimator, derivative, remedy or step, or two remedies.
-    """
-    head, *extras = spec.strip().split("+")
-    estimator, _, derivative = head.partition(":")
-    if estimator not in METHODS:
-        raise InputError(f"method {spec!r}: unknown estimator {estimator!r}; use {list(METHODS)}")
-    if derivative not in DERIVATIVES:
-        raise InputError(
-            f"method {spec!r}: unknown derivative {derivative!r}; use {list(DERIVATIVES)}"
-        )
-    remedies = [extra for extra in extras if extra not in POST_STEPS]
-    if len(remedies) > 1:
-        raise InputError(f"method {spec!r}: at most one remedy, got {remedies}")
-    for remedy in remedies:
-        parse_remedy(remedy)
-    steps = tuple(extra for extra in extras if extra in POST_STEPS)
-    return MethodSpec(estimator, derivative, remedies[0] if remedies else "none", steps)
 
 
 @dataclass(frozen=True)
@@ -278,7 +183,7 @@ def run_noise_study(
     seeds : int or sequence of int
         A number of seeds (0, 1, ...) or the seeds themselves.
     methods : sequence of str
-        Method specs (:func:`parse_method`).
+        Method specs (:meth:`Pipeline.from_spec`).
     ship : Ship, optional
         The true ship (default the Mariner).
     settings : StudySettings
@@ -298,7 +203,7 @@ def run_noise_study(
     """
     grid = _cell_grid(levels, seeds, methods)
     ship = ship or load_ship("mariner")
-    keys = [cell_key(ship, level, seed, spec, settings) for level, seed, spec in grid]
+    keys = [cell_key(ship, *cell, settings) for cell in grid]
     folder = None if cells is None else Path(cells)
     done = _stored_cells(folder, keys)
     todo = [i for i in range(len(grid)) if i not in done]
@@ -325,14 +230,14 @@ Cell = tuple[dict[str, Any], IdentifiedCoefficients]
 def _computed_cells(
     executor: Executor,
     ship: Ship,
-    grid: Sequence[tuple[float, int, MethodSpec]],
+    grid: Sequence[tuple[float, int, Pipeline]],
     todo: Sequence[int],
     settings: StudySettings,
 ) -> Iterator[tuple[int, Cell]]:
     """(grid index, cell) of the ``todo`` cells, as each finishes on ``executor``."""
     if not todo:
         return
-    shared = _shared_inputs(ship, grid, settings)
+    shared = _shared_inputs(ship, settings)
     for j, cell in executor.run(_run_cell, [grid[i] for i in todo], shared):
         yield todo[j], cell
 
@@ -346,38 +251,35 @@ def _stored_cells(folder: Path | None, keys: Sequence[str]) -> dict[int, Cell]:
 
 def _cell_grid(
     levels: Iterable[float], seeds: int | Sequence[int], methods: Sequence[str]
-) -> list[tuple[float, int, MethodSpec]]:
+) -> list[tuple[float, int, Pipeline]]:
     """Every (level, seed, method) of the study, checked, in table order."""
-    specs = [parse_method(spec) for spec in methods]
-    if not specs:
+    pipelines = [Pipeline.from_spec(spec) for spec in methods]
+    if not pipelines:
         raise InputError("no methods given")
     return [
-        (level, seed, spec)
+        (level, seed, pipeline)
         for level in check_levels(levels)
         for seed in check_seeds(seeds)
-        for spec in specs
+        for pipeline in pipelines
     ]
 
 
-def _shared_inputs(
-    ship: Ship, grid: Sequence[tuple[float, int, MethodSpec]], settings: StudySettings
-) -> tuple[Any, ...]:
-    """The arguments every cell shares: ship, clean training trials, major coefficients,
-    settings and the post-steps (resolved here so that workers need no registry)."""
+def _shared_inputs(ship: Ship, settings: StudySettings) -> tuple[Any, ...]:
+    """The arguments every cell shares: ship, clean training trials, major coefficients and
+    settings."""
     clean = simulate(
         ship, paper_training_set(), duration=settings.training_duration, rate=settings.rate
     )
     assert isinstance(clean, list)
-    steps = {name: POST_STEPS[name] for _, _, spec in grid for name in spec.steps}
-    return ship, clean, major_coefficients(ship, clean), settings, steps
+    return ship, clean, major_coefficients(ship, clean), settings
 
 
 def cell_inputs(
-    ship: Ship, level: float, seed: int, spec: MethodSpec, settings: StudySettings
+    ship: Ship, level: float, seed: int, pipeline: Pipeline, settings: StudySettings
 ) -> dict[str, Any]:
     """Everything a cell's result depends on, as plain JSON types."""
     return {
-        "method": spec.label,
+        "method": pipeline.label,
         "level": level,
         "seed": seed,
         "settings": settings.simulation(),
@@ -386,9 +288,11 @@ def cell_inputs(
     }
 
 
-def cell_key(ship: Ship, level: float, seed: int, spec: MethodSpec, settings: StudySettings) -> str:
+def cell_key(
+    ship: Ship, level: float, seed: int, pipeline: Pipeline, settings: StudySettings
+) -> str:
     """The cell's name: :func:`~shipid.executor.task_key` of :func:`cell_inputs`."""
-    return task_key(cell_inputs(ship, level, seed, spec, settings))
+    return task_key(cell_inputs(ship, level, seed, pipeline, settings))
 
 
 def _ship_document(ship: Ship) -> dict[str, Any]:
@@ -475,54 +379,20 @@ def run_study_folder(
     return result
 
 
-def run_method(
-    spec: MethodSpec,
-    trials: Sequence[Trial],
-    ship: Ship,
-    seed: int = 0,
-    problem: RegressionProblem | None = None,
-    steps: Mapping[str, PostStep] = POST_STEPS,
-) -> IdentifiedCoefficients:
-    """Identify the coefficients from ``trials`` with one method: regression, then its steps.
-
-    Parameters
-    ----------
-    spec : MethodSpec
-    trials : sequence of Trial
-    ship : Ship
-        Masses, rudder, and the reference for the errors.
-    seed : int
-        Seed of a noise-injection remedy.
-    problem : RegressionProblem, optional
-        The regression problem of ``trials`` with ``spec.derivative``, if already built.
-    steps : mapping
-        The post-step registry (:data:`POST_STEPS`).
-    """
-    remedy = parse_remedy(spec.remedy, seed=seed)
-    if problem is None:
-        problem = build_problem(list(trials), ship, spec.derivative)
-    regress = subset_regression(problem, trials, ship, spec.estimator, remedy=remedy)
-    result = fit_problem(problem, ship, spec.estimator, remedy=remedy)
-    for step in spec.steps:
-        result = steps[step](result, trials, ship, regress, remedy)
-    return result
-
-
 def _run_cell(
     ship: Ship,
     clean: Sequence[Trial],
     major: Sequence[str],
     settings: StudySettings,
-    steps: Mapping[str, PostStep],
     level: float,
     seed: int,
-    spec: MethodSpec,
+    pipeline: Pipeline,
 ) -> tuple[dict[str, Any], IdentifiedCoefficients]:
     """One method on one noisy copy of the training set: its score row and its result."""
     noise = NoiseModel(relative=level)
     noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
-    result = run_method(spec, noisy, ship, seed, steps=steps)
-    row = {"level": level, "seed": seed, "method": spec.label}
+    result = pipeline.fit(noisy, ship, seed=seed)
+    row = {"level": level, "seed": seed, "method": pipeline.label}
     return {**row, **_score(ship, result, major, settings)}, result
 
 
@@ -728,3 +598,12 @@ def write_study_files(result: StudyResult, tables: Path, figure: Path) -> None:
         with atomic_output(tables / f"{name}.csv") as tmp:
             frame.to_csv(tmp, index=False, float_format="%.17g")
     save_figure(study_figure(result.summary), figure)
+
+
+# Kept for reproduce.py until it calls Pipeline itself (switched at the merge; then delete).
+parse_method = Pipeline.from_spec
+
+
+def run_method(pipeline: Pipeline, trials: Sequence[Trial], ship: Ship) -> IdentifiedCoefficients:
+    """:meth:`Pipeline.fit` under its former name, for reproduce.py only."""
+    return pipeline.fit(trials, ship)

@@ -7,8 +7,10 @@ The data flow, one module per box::
            ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
            ──► results (coefficients, errors, tables, JSON)
 
-:func:`identify` runs the chain; the pieces are public for finer control, each imported on
-first use (:mod:`shipid._lazy`).
+:class:`Pipeline` runs the whole identification (regression, search, remedy, output-error
+refinement, uncertainty; :meth:`Pipeline.from_spec` names one as the study does), :func:`identify`
+the regression alone; the pieces are public for finer control, each imported on first use
+(:mod:`shipid._lazy`).
 """
 
 from typing import TYPE_CHECKING
@@ -37,6 +39,14 @@ _EXPORTS = {
         "svr_objective",
     ),
     "shipid.identification.fit": ("METHODS", "fit_problem", "identify", "make_estimator"),
+    "shipid.identification.output_error": ("OutputErrorSettings",),
+    "shipid.identification.pipeline": (
+        "BootstrapSettings",
+        "IdentifiabilityWarning",
+        "Pipeline",
+        "RefinementFailed",
+        "SearchSettings",
+    ),
     "shipid.identification.regression": ("RegressionProblem", "build_problem", "feature_matrix"),
     "shipid.identification.remedies": (
         "REMEDIES",
@@ -82,6 +92,14 @@ if TYPE_CHECKING:
         svr_objective,
     )
     from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
+    from shipid.identification.output_error import OutputErrorSettings
+    from shipid.identification.pipeline import (
+        BootstrapSettings,
+        IdentifiabilityWarning,
+        Pipeline,
+        RefinementFailed,
+        SearchSettings,
+    )
     from shipid.identification.regression import RegressionProblem, build_problem, feature_matrix
     from shipid.identification.remedies import (
         REMEDIES,
@@ -108,6 +126,7 @@ __all__ = [
     "EPSILON_GRID",
     "METHODS",
     "REMEDIES",
+    "BootstrapSettings",
     "CentralDifference",
     "CrossValidatedRidge",
     "DerivativeEstimate",
@@ -115,16 +134,21 @@ __all__ = [
     "Difference",
     "FivePointDifference",
     "ForwardDifference",
+    "IdentifiabilityWarning",
     "IdentifiedCoefficients",
     "KinematicSmoother",
     "LeastAbsoluteDeviation",
     "LeastSquares",
     "LinearEpsilonSVR",
     "NoiseInjection",
+    "OutputErrorSettings",
+    "Pipeline",
+    "RefinementFailed",
     "RegressionProblem",
     "SVRSolution",
     "SavitzkyGolay",
     "SearchResult",
+    "SearchSettings",
     "SklearnSVR",
     "SmoothingSpline",
     "Structured",

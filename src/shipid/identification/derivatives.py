@@ -19,7 +19,7 @@ name          estimate at sample k                        samples dropped
               cross-validation
 ============  ==========================================  ==============================
 
-``kalman`` (:mod:`shipid.identification.state_estimation`, registered there) smooths the
+``kalman`` (:mod:`shipid.identification.state_estimation`, imported on first use) smooths the
 kinematics with a Rauch-Tung-Striebel smoother.  An estimator reads the trial columns named by
 its ``channels`` attribute (default ``("u", "v", "r")``) and returns values and rates of u, v, r.
 
@@ -33,7 +33,8 @@ after the spline has a worst coefficient error of 216 % with ``trim=0``, 62 % wi
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import importlib
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol
 
@@ -182,31 +183,49 @@ class SmoothingSpline:
         return DerivativeEstimate(kept, values, rates)
 
 
-def _kalman(**options: Any) -> DerivativeEstimator:
-    """The ``kalman`` smoother, imported on first use (it brings numba); importing its module
-    replaces this entry of :data:`DERIVATIVES` by the class."""
-    from shipid.identification.state_estimation import KinematicSmoother
+class Registry(Mapping[str, Callable[..., DerivativeEstimator]]):
+    """Estimator classes by name.  An entry given as ``"module:Class"`` is imported on first
+    lookup (the ``kalman`` smoother brings numba), so the registry lists every name without
+    importing every estimator, and no module adds itself at import time."""
 
-    return KinematicSmoother(**options)
+    def __init__(self, entries: Mapping[str, Callable[..., DerivativeEstimator] | str]) -> None:
+        self._entries = dict(entries)
+
+    def __getitem__(self, name: str) -> Callable[..., DerivativeEstimator]:
+        entry = self._entries[name]
+        if isinstance(entry, str):
+            module, _, attribute = entry.partition(":")
+            entry = getattr(importlib.import_module(module), attribute)
+        return entry
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def name_of(self, kind: type) -> str | None:
+        """The name ``kind`` is registered under (without importing any entry), or None."""
+        path = f"{kind.__module__}:{kind.__qualname__}"
+        return next((k for k, e in self._entries.items() if e is kind or e == path), None)
 
 
-DERIVATIVES: dict[str, Callable[..., DerivativeEstimator]] = {
-    "euler": ForwardDifference,
-    "central": CentralDifference,
-    "central4": FivePointDifference,
-    "savgol": SavitzkyGolay,
-    "spline": SmoothingSpline,
-    "kalman": _kalman,
-}
+DERIVATIVES = Registry(
+    {
+        "euler": ForwardDifference,
+        "central": CentralDifference,
+        "central4": FivePointDifference,
+        "savgol": SavitzkyGolay,
+        "spline": SmoothingSpline,
+        "kalman": "shipid.identification.state_estimation:KinematicSmoother",
+    }
+)
 """Estimator classes by the name the CLI and :func:`derivative_estimator` accept."""
 
 
 def describe(estimator: DerivativeEstimator) -> str:
     """The estimator's registry name with its settings, e.g. ``"savgol(window=7, order=3)"``."""
-    name = next(
-        (key for key, kind in DERIVATIVES.items() if type(estimator) is kind),
-        type(estimator).__name__,
-    )
+    name = DERIVATIVES.name_of(type(estimator)) or type(estimator).__name__
     settings = repr(estimator).partition("(")[2].rstrip(")")
     return f"{name}({settings})" if settings else name
 

@@ -47,7 +47,7 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from shipid.errors import InputError
-from shipid.identification.derivatives import DERIVATIVES, DerivativeEstimate
+from shipid.identification.derivatives import DerivativeEstimate
 
 CHANNELS: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r")
 """Trial columns the smoother reads, in the order of its ``signals``."""
@@ -248,6 +248,3 @@ class KinematicSmoother:
         values = np.column_stack([u, v, r])[kept]
         rates = np.column_stack([udot, vdot, rdot])[kept]
         return DerivativeEstimate(kept, values, rates)
-
-
-DERIVATIVES["kalman"] = KinematicSmoother
