@@ -175,3 +175,19 @@ def test_seed_must_be_an_integer(tmp_path):
         tmp_path / "t.csv",
     )
     assert result.exit_code == 2 and list(tmp_path.iterdir()) == []
+
+
+def test_simulate_a_rudder_sequence_file(tmp_path):
+    orders, out = tmp_path / "orders.csv", tmp_path / "trial.csv"
+    orders.write_text("t,delta_c_deg\n0,10\n30,-10\n")
+    result = run("simulate", "--manoeuvre", "sequence", "--sequence", orders, "--duration", 60)
+    assert result.exit_code == 2 and "--out" in result.output  # --out is required
+    result = run(
+        "simulate", "--manoeuvre", "sequence", "--sequence", orders, "--duration", 60, "--out", out
+    )
+    assert result.exit_code == 0, result.output
+    trial = Trial.read(out)
+    assert trial.delta_c[trial.t < 30].max() == pytest.approx(0.17453292519943295)
+    assert trial.delta_c[-1] == pytest.approx(-0.17453292519943295)
+    missing = run("simulate", "--manoeuvre", "sequence", "--duration", 60, "--out", out)
+    assert missing.exit_code == 2 and "--sequence FILE is required" in missing.output

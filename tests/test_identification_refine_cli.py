@@ -7,6 +7,8 @@ from typer.testing import CliRunner
 
 from identification_fixtures import write_trials
 from shipid.cli import app
+from shipid.errors import InputError
+from shipid.identification import pipeline as pipeline_module
 from shipid.identification.remedies import MARINER_PMM_TIES
 from test_identification_refine import short_trials
 
@@ -34,6 +36,7 @@ def test_refine_writes_refinement_and_uncertainty(trial_files, tmp_path):
     assert document["method"] == "svr+output-error"
     assert "uncertainty" in document["diagnostics"]
     assert "std. error (%)" in table.read_text()
+    assert "output-error refinement, fits done" in result.stderr
 
 
 @pytest.mark.parametrize(
@@ -67,3 +70,20 @@ def test_refining_a_structured_estimate_keeps_its_ties(trial_files, tmp_path):
     values = document["coefficients"]
     for tie in MARINER_PMM_TIES:
         assert values[tie.name] == pytest.approx(tie.factor * values[tie.other], rel=1e-12)
+
+
+def test_a_diverging_refinement_writes_the_regression_estimate(trial_files, tmp_path, monkeypatch):
+    def diverging(*args):
+        raise InputError("trial 'x': the simulation diverged")
+
+    monkeypatch.setattr(pipeline_module, "_refine", diverging)
+    out, table = tmp_path / "c.json", tmp_path / "c.md"
+    result = run(*trial_files, "--method", "ols", "--refine", "--out", out, "--table", table)
+    assert result.exit_code == 2
+    assert f"diverged; the regression estimate was written to {out}" in " ".join(
+        result.output.split()
+    )
+    document = json.loads(out.read_text())
+    assert document["method"] == "ols" and "refinement" not in document["diagnostics"]
+    assert "regression_uncertainty" in document["diagnostics"]
+    assert not table.exists()

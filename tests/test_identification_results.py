@@ -82,6 +82,29 @@ def test_csv_table(result, tmp_path):
     assert not (tmp_path / "table.txt").exists()
 
 
+def test_equation_summary_has_errors_and_collinearity_per_equation(result):
+    values = dict(mariner().coefficients)
+    values["Yv"] *= 0.5
+    values["Nd"] *= 1.05
+    shifted = IdentifiedCoefficients(
+        values, reference=dict(mariner().coefficients), diagnostics=result.diagnostics
+    )
+    summary = shifted.equation_summary()
+    assert list(summary.index) == ["X", "Y", "N", "all"]
+    assert summary.loc["Y", "worst"] == "Yv" and summary.loc["all", "worst"] == "Yv"
+    assert summary.loc["Y", "worst_error_pct"] == pytest.approx(50.0)
+    assert summary.loc["N", "worst"] == "Nd"
+    assert summary.loc["N", "worst_error_pct"] == pytest.approx(5.0)
+    assert summary.loc["X", "worst_error_pct"] == pytest.approx(0.0, abs=1e-10)
+    vif = result.diagnostics["N"]["vif"]
+    assert summary.loc["N", "largest_vif_column"] == max(vif, key=vif.get)
+    assert summary.loc["N", "largest_vif"] == max(vif.values())
+    assert summary.loc["Y", "condition_number"] == result.diagnostics["Y"]["condition_number"]
+    assert math.isnan(summary.loc["all", "condition_number"])
+    bare = IdentifiedCoefficients(dict(mariner().coefficients)).equation_summary()
+    assert bare["worst"].isna().all() and bare["largest_vif"].isna().all()
+
+
 def test_no_reference_and_missing_values():
     values = dict(mariner().coefficients)
     bare = IdentifiedCoefficients(values)

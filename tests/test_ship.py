@@ -158,3 +158,20 @@ def test_coefficient_json(tmp_path):
             load_coefficients(bad)
     with pytest.raises(InputError, match="does not exist"):
         load_coefficients(tmp_path / "missing.json")
+
+
+def test_load_ship_with_replaces_coefficients_and_warns_of_those_kept(tmp_path):
+    from shipid.ship import load_ship_with
+
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps({"coefficients": {"Nd": -200e-5}}))
+    mariner = load_ship("mariner")
+    np.testing.assert_array_equal(
+        load_ship_with("mariner").coefficient_vector(), mariner.coefficient_vector()
+    )
+    with pytest.warns(UserWarning, match=r"lacks Xu, .*; kept the ship's values"):
+        ship = load_ship_with("mariner", path, partial=True)
+    assert ship.coefficients["Nd"] == -200e-5
+    assert ship.coefficients["Xu"] == mariner.coefficients["Xu"]
+    with pytest.raises(InputError, match="Xu"):
+        load_ship_with("mariner", path)

@@ -56,6 +56,7 @@ import json
 import math
 import re
 import tomllib
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from importlib import resources
@@ -265,6 +266,27 @@ def load_ship(ship: str | Path) -> Ship:
             "nor an existing ship file"
         )
     return parse_ship(_read_text(path), origin=str(path))
+
+
+def load_ship_with(
+    ship: str | Path, coefficients: str | Path | None = None, partial: bool = False
+) -> Ship:
+    """:func:`load_ship`, its hydrodynamic coefficients replaced from a coefficient file
+    (:func:`load_coefficients`, for the ship's model) if one is given.
+
+    With ``partial``, the names the file lacks keep the ship's values, and a ``UserWarning``
+    names them.
+    """
+    loaded = load_ship(ship)
+    if coefficients is None:
+        return loaded
+    values = load_coefficients(coefficients, partial=partial, model=loaded.model)
+    kept = [name for name in loaded.model.coefficient_names if name not in values]
+    if kept:
+        warnings.warn(
+            f"{coefficients} lacks {', '.join(kept)}; kept the ship's values", stacklevel=2
+        )
+    return loaded.with_coefficients(values)
 
 
 def _read_text(path: Path) -> str:

@@ -7,8 +7,9 @@ verbatim) and messages are not wrapped mid-sentence when the output is not a ter
 from __future__ import annotations
 
 import functools
+import warnings
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from typing import ParamSpec, TypeVar
 
 import typer
@@ -58,6 +59,33 @@ def progress(description: str) -> Iterator[Callable[[int, int], None]]:
             error_console.print(f"{description}: {done}/{total}")
 
     yield report
+
+
+@contextmanager
+def stage_progress() -> Iterator[Callable[[str, int, int], None]]:
+    """A callback ``report(stage, done, total)``: a :func:`progress` display per stage, the
+    previous one closed when a new stage begins."""
+    shown: list[str] = []
+    with ExitStack() as stack:
+        reports: list[Callable[[int, int], None]] = []
+
+        def report(stage: str, done: int, total: int) -> None:
+            if shown[-1:] != [stage]:
+                stack.close()
+                shown.append(stage)
+                reports.append(stack.enter_context(progress(stage)))
+            reports[-1](done, total)
+
+        yield report
+
+
+@contextmanager
+def shown_warnings() -> Iterator[None]:
+    """Python warnings raised in the block shown as they happen, as :func:`warn` lines."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = lambda message, *args, **kwargs: warn(str(message))
+        yield
 
 
 @contextmanager

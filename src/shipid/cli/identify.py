@@ -2,20 +2,21 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import Enum, StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 
-from shipid.cli._app import app, console, progress, reports_input_errors, warn
+from shipid.cli._app import app, console, reports_input_errors, shown_warnings, stage_progress
 from shipid.errors import InputError
 from shipid.identification.names import DERIVATIVE_NAMES, METHOD_NAMES
 
 if TYPE_CHECKING:
-    from shipid.identification import (
-        IdentifiedCoefficients,
-    )
+    from shipid.identification import IdentifiedCoefficients
+
+T = TypeVar("T")
 
 
 Method = Enum("Method", {name: name for name in METHOD_NAMES}, type=str)  # type: ignore[misc]
@@ -113,33 +114,23 @@ def identify_command(
     Refuses trials that cannot determine the coefficients (naming those no trial excites)
     and flags every coefficient whose standard error exceeds 50 % or 100 % of its value.
     """
-    from shipid.cli.refine import RefineOptions, refine_and_report
     from shipid.files import atomic_outputs, check_output_paths
     from shipid.identification import (
-        build_problem,
+        BootstrapSettings,
+        OutputErrorSettings,
+        Pipeline,
+        RefinementFailed,
+        SearchSettings,
         derivative_estimator,
-        fit_problem,
-        parse_remedy,
-        refinement_basis,
-        search_hyperparameters,
     )
-    from shipid.identification.estimators import check_non_negative, check_positive
-    from shipid.identification.fit import SVR_METHODS, check_settings, subset_regression
-    from shipid.identification.regression import check_identifiable
+    from shipid.identification.fit import SVR_METHODS
     from shipid.noise import parse_noise_sigma
     from shipid.ship import load_ship
-    from shipid.terms import EQUATIONS
     from shipid.trial import Trial
-    from shipid.validation import approach_speed
 
-    method_name, derivative_name = method.value, derivative.value
-    check_positive(C, "--C")
-    check_non_negative(epsilon, "--epsilon")
-    check_settings(method_name, C, epsilon)
-    chosen_remedy = parse_remedy(remedy)
-    if search and chosen_remedy is not None:
+    if search and remedy != "none":
         raise InputError("--search tunes C and epsilon without a remedy: drop --remedy or --search")
-    if search and method_name not in SVR_METHODS:
+    if search and method.value not in SVR_METHODS:
         raise InputError("--search tunes C and epsilon: use it with --method svr or svr-sklearn")
     if n_jobs < 1:
         raise InputError(f"--n-jobs must be at least 1 worker, got {n_jobs}")
@@ -154,17 +145,28 @@ def identify_command(
     sigma = {} if noise_sigma is None else parse_noise_sigma(noise_sigma)
     if sigma and not (refine or derivative.value == "kalman"):
         raise InputError("--noise-sigma applies to --derivative kalman and to --refine")
-    refine_options = RefineOptions(
-        60.0 if segment is None else segment, bootstrap or 0, seed or 0, n_jobs, sigma
-    )
-    if refine:
-        refine_options.check(len(trial_files))
     options: dict[str, object] = (
-        {"window": savgol_window, "order": savgol_order} if derivative_name == "savgol" else {}
+        {"window": savgol_window, "order": savgol_order} if derivative.value == "savgol" else {}
     )
-    if derivative_name == "kalman" and sigma:
+    if derivative.value == "kalman" and sigma:
         options["sigma"] = sigma
-    estimator = derivative_estimator(derivative_name, **options)
+    refinement = None
+    if refine:
+        length = OutputErrorSettings.segment if segment is None else segment
+        refinement = _flagged("--segment", OutputErrorSettings, segment=length, noise=sigma or None)
+    pipeline = Pipeline(
+        derivative_estimator(derivative.value, **options),
+        method.value,
+        remedy,
+        search=SearchSettings(n_jobs=n_jobs) if search else None,
+        refine=refinement,
+        uncertainty=_flagged("--bootstrap", BootstrapSettings, bootstrap, seed or 0, n_jobs)
+        if refine and bootstrap
+        else None,
+        C=C,
+        epsilon=epsilon,
+        approach=approach.value,
+    )
     loaded = load_ship(ship)
     trials = [Trial.read(path) for path in trial_files]
     total = sum(len(trial) for trial in trials)
@@ -173,43 +175,13 @@ def identify_command(
             f"{total} samples in all: identify takes at most {MAX_SAMPLES}; resample the trials "
             "first, e.g. shipid resample IN --rate 2 --out OUT"
         )
-    speeds = [approach_speed(t) for t in trials] if approach is Approach.trial else None
-    problem = build_problem(trials, loaded, estimator, speeds)
-    for message in check_identifiable(problem):
-        warn(message)
-    if search:
-        with progress("leave-one-manoeuvre-out search") as report:
-            found = search_hyperparameters(problem, method_name, n_jobs=n_jobs, progress=report)
-        result = fit_problem(
-            problem,
-            loaded,
-            method_name,
-            found.C,
-            found.epsilon,
-            settings={"search": "leave-one-manoeuvre-out"},
-        )
-    else:
-        result = fit_problem(problem, loaded, method_name, C, epsilon, remedy=chosen_remedy)
-    result = result.with_regression_errors(
-        {
-            name: error
-            for equation in EQUATIONS
-            for name, error in problem.standard_errors(equation, result.values).items()
-        }
-    )
-    if refine:
-        used_C, used_epsilon = result.settings.get("C", C), result.settings.get("epsilon", epsilon)
-        result = refine_and_report(
-            result,
-            trials,
-            loaded,
-            subset_regression(
-                problem, trials, loaded, method_name, used_C, used_epsilon, chosen_remedy
-            ),
-            refine_options,
-            out,
-            basis=refinement_basis(chosen_remedy),
-        )
+    with stage_progress() as report, shown_warnings():
+        try:
+            result = pipeline.fit(trials, loaded, progress=report)
+        except RefinementFailed as failure:
+            with atomic_outputs(out) as temporaries:
+                failure.start.write_json(temporaries[0])
+            raise InputError(f"{failure}; the regression estimate was written to {out}") from None
     with atomic_outputs(*([out, table] if table else [out])) as temporaries:
         result.write_json(temporaries[0])
         if table is not None:
@@ -217,10 +189,26 @@ def identify_command(
     _print_summary(result, out, table)
 
 
+def _flagged(flag: str, build: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """``build(*args, **kwargs)``, its :class:`InputError` prefixed with the ``flag`` at fault."""
+    try:
+        return build(*args, **kwargs)
+    except InputError as error:
+        raise InputError(f"{flag}: {error}") from None
+
+
 def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None) -> None:
+    import pandas as pd
     from rich.table import Table
 
-    summary = result.summary()
+    refinement = result.diagnostics.get("refinement")
+    if refinement:
+        console.print(refinement["message"])
+    uncertainty = result.diagnostics.get("uncertainty")
+    if uncertainty and uncertainty["undetermined"]:
+        console.print(
+            f"undetermined (standard error above 100 %): {', '.join(uncertainty['undetermined'])}"
+        )
     grid = Table(
         title=f"{result.method}, {str(result.settings['derivative']).partition('(')[0]} "
         "derivatives: "
@@ -235,22 +223,23 @@ def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None
         "largest VIF",
     ):
         grid.add_column(column, justify="right")
-    frame = result.to_frame()
-    for equation in ("X", "Y", "N", "all"):
-        rows = frame if equation == "all" else frame[frame["equation"] == equation]
-        errors = rows["rel_error_pct"].abs().dropna()
-        collinearity = _collinearity(result, equation)
-        if errors.empty:
-            grid.add_row(equation, "—", "—", "—", *collinearity)
-        else:
-            grid.add_row(
-                equation,
-                f"{errors.median():.3g}",
-                f"{errors.max():.3g}",
-                str(errors.idxmax()),
-                *collinearity,
+    for equation, row in result.equation_summary().iterrows():
+        errors = (
+            ("—", "—", "—")
+            if pd.isna(row["worst"])
+            else (f"{row['median_error_pct']:.3g}", f"{row['worst_error_pct']:.3g}", row["worst"])
+        )
+        collinearity = (
+            ("", "")
+            if pd.isna(row["largest_vif_column"])
+            else (
+                f"{row['condition_number']:.3g}",
+                f"{row['largest_vif']:.3g} ({row['largest_vif_column']})",
             )
+        )
+        grid.add_row(str(equation), *errors, *collinearity)
     console.print(grid)
+    summary = result.summary()
     if summary["n_above_10pct"]:
         console.print(f"{summary['n_above_10pct']} coefficient(s) more than 10 % off")
     flags = result.flags()
@@ -258,13 +247,3 @@ def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None
         names = [name for name, flag in flags.items() if flag == level]
         console.print(f"standard error {level} of the value: {', '.join(names)}")
     console.print(f"wrote {out}" + (f" and {table}" if table else ""))
-
-
-def _collinearity(result: IdentifiedCoefficients, equation: str) -> tuple[str, str]:
-    """Condition number (unit-norm columns) and the largest VIF with its column, as text."""
-    diagnostics = result.diagnostics.get(equation)
-    if not diagnostics:
-        return "", ""
-    vif = diagnostics["vif"]
-    worst = max(vif, key=vif.get)
-    return f"{diagnostics['condition_number']:.3g}", f"{vif[worst]:.3g} ({worst})"

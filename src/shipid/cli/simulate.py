@@ -10,11 +10,11 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from shipid.cli._app import app, console, reports_input_errors, warn
+from shipid.cli._app import app, console, reports_input_errors, shown_warnings, warn
 from shipid.errors import InputError
 
 if TYPE_CHECKING:
-    from shipid.manoeuvres import Manoeuvre, RudderSequence
+    from shipid.manoeuvres import Manoeuvre
     from shipid.ship import Ship
 
 
@@ -42,23 +42,6 @@ TRIAL_SUFFIXES = (".csv", ".parquet")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
-def load_ship_with(ship: str, coefficients: Path | None, partial: bool = False) -> Ship:
-    """The ship, with hydrodynamic coefficients replaced from a JSON file if one is given.
-
-    With ``partial``, names the file lacks keep the ship's values (and stderr says which).
-    """
-    from shipid.ship import load_coefficients, load_ship
-
-    loaded = load_ship(ship)
-    if coefficients is None:
-        return loaded
-    values = load_coefficients(coefficients, partial=partial, model=loaded.model)
-    kept = [name for name in loaded.model.coefficient_names if name not in values]
-    if kept:
-        warn(f"--partial: {coefficients} lacks {', '.join(kept)}; kept the ship's values")
-    return loaded.with_coefficients(values)
-
-
 def positive(value: float, flag: str, what: str = "number") -> float:
     """A number flag checked positive and finite (``what`` it is names it in the message)."""
     if not (math.isfinite(value) and value > 0):
@@ -81,30 +64,6 @@ def _rudder_radians(rudder: float | None, ship: Ship, what: str) -> float:
     return math.radians(rudder)
 
 
-def _read_sequence(path: Path | None, execute_time: float) -> RudderSequence:
-    """A rudder sequence from a CSV file with columns ``t`` (s) and ``delta_c_deg`` (deg)."""
-    import numpy as np
-    import pandas as pd
-
-    from shipid.manoeuvres import RudderSequence
-
-    if path is None:
-        raise InputError("--sequence FILE is required for --manoeuvre sequence")
-    try:
-        frame = pd.read_csv(path)
-    except (OSError, ValueError) as err:
-        raise InputError(f"{path}: cannot be read ({err})") from None
-    missing = [c for c in ("t", "delta_c_deg") if c not in frame.columns]
-    if missing:
-        raise InputError(f"{path}: missing column(s) {', '.join(missing)}")
-    return RudderSequence(
-        frame["t"].to_numpy(float),
-        np.radians(frame["delta_c_deg"].to_numpy(float)),
-        execute_time=execute_time,
-        name=path.stem,
-    )
-
-
 def build_manoeuvre(
     kind: ManoeuvreKind,
     ship: Ship,
@@ -122,7 +81,9 @@ def build_manoeuvre(
     from shipid.manoeuvres import RudderSequence, Turning, ZigZag
 
     if kind is ManoeuvreKind.sequence:
-        return _read_sequence(sequence, execute_time)
+        if sequence is None:
+            raise InputError("--sequence FILE is required for --manoeuvre sequence")
+        return RudderSequence.read(sequence, execute_time=execute_time)
     delta = _rudder_radians(rudder, ship, f"--manoeuvre {kind.value}")
     if kind is ManoeuvreKind.turning:
         return Turning(delta, side=side.value, execute_time=execute_time)
@@ -190,6 +151,7 @@ def simulate_command(
     from shipid.metrics import infer_kind
     from shipid.noise import parse_noise
     from shipid.plotting import save_figure, trial_figure
+    from shipid.ship import load_ship_with
     from shipid.simulate import simulate
     from shipid.trial import Trial
 
@@ -203,7 +165,8 @@ def simulate_command(
     if seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}")
     _refuse_ignored(manoeuvre, heading=heading, hold=hold, sequence=sequence)
-    loaded = load_ship_with(ship, coefficients, partial)
+    with shown_warnings():
+        loaded = load_ship_with(ship, coefficients, partial)
     plan = build_manoeuvre(
         manoeuvre,
         loaded,

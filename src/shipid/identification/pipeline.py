@@ -32,7 +32,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 from shipid.errors import InputError
 from shipid.executor import Executor
@@ -164,7 +164,7 @@ class Pipeline:
     uncertainty: BootstrapSettings | None = None
     C: Hyperparameter = field(default=1e8, kw_only=True)
     epsilon: Hyperparameter = field(default=0.0, kw_only=True)
-    approach: Literal["ship", "trial"] = field(default="ship", kw_only=True)
+    approach: str = field(default="ship", kw_only=True)
 
     def __post_init__(self) -> None:
         if isinstance(self.derivative, str) and self.derivative not in DERIVATIVES:

@@ -161,6 +161,33 @@ class IdentifiedCoefficients:
             "n_above_10pct": int((errors > 10).sum()),
         }
 
+    def equation_summary(self) -> pd.DataFrame:
+        """One row per equation (X, Y, N, then ``all``): ``median_error_pct`` and
+        ``worst_error_pct`` (absolute relative errors) with the ``worst`` coefficient (NaN and
+        None without a reference); ``condition_number`` (unit-norm columns) and the
+        ``largest_vif`` with its column ``largest_vif_column`` (NaN and None without the
+        equation's diagnostics, always for ``all``)."""
+        frame = self.to_frame()
+        rows = []
+        for equation in (*EQUATIONS, "all"):
+            part = frame if equation == "all" else frame[frame["equation"] == equation]
+            errors = part["rel_error_pct"].abs().dropna()
+            diagnostics = self.diagnostics.get(equation) or {}
+            vif: dict[str, float] = dict(diagnostics.get("vif") or {})
+            largest = max(vif, key=lambda name: vif[name]) if vif else None
+            rows.append(
+                {
+                    "equation": equation,
+                    "median_error_pct": float(errors.median()) if len(errors) else math.nan,
+                    "worst_error_pct": float(errors.max()) if len(errors) else math.nan,
+                    "worst": str(errors.idxmax()) if len(errors) else None,
+                    "condition_number": float(diagnostics.get("condition_number", math.nan)),
+                    "largest_vif": float(vif[largest]) if largest else math.nan,
+                    "largest_vif_column": largest,
+                }
+            )
+        return pd.DataFrame(rows).set_index("equation")
+
     def to_markdown(self) -> str:
         """The paper's Tables III-V: reference and identified values (units of 1e-5), error,
         and the relative standard error (flagging undetermined coefficients) when attached."""

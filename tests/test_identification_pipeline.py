@@ -1,0 +1,123 @@
+"""The identification pipeline: settings checked up front, the same result as its steps, the
+regression estimate carried out of a failed refinement, warnings and progress reported."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from identification_fixtures import mariner, training_problem, training_trials
+from shipid.errors import InputError
+from shipid.identification import (
+    BootstrapSettings,
+    IdentifiabilityWarning,
+    OutputErrorSettings,
+    Pipeline,
+    RefinementFailed,
+    SearchSettings,
+    fit_problem,
+)
+from shipid.identification import pipeline as pipeline_module
+from shipid.identification.derivatives import SavitzkyGolay
+from shipid.identification.remedies import Structured
+from shipid.terms import EQUATIONS
+
+
+@pytest.mark.parametrize(
+    ("settings", "message"),
+    [
+        ({"derivative": "fivepoint"}, "fivepoint"),
+        ({"estimator": "svm"}, "svm"),
+        ({"C": 0.0}, "C must be a positive"),
+        ({"epsilon": -1e-9}, "epsilon must be a non-negative"),
+        ({"remedy": "bogus"}, "bogus"),
+        ({"remedy": "difference", "search": SearchSettings()}, "without a remedy"),
+        ({"estimator": "ols", "search": SearchSettings()}, "not of 'ols'"),
+        ({"uncertainty": BootstrapSettings(2)}, "give refine settings"),
+        ({"approach": "mean"}, "approach must be"),
+    ],
+)
+def test_bad_settings_are_refused_when_built(settings, message):
+    with pytest.raises(InputError, match=message):
+        Pipeline(**settings)
+
+
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        (lambda: BootstrapSettings(1), "n_resamples"),
+        (lambda: BootstrapSettings(5, seed=-1), "seed"),
+        (lambda: BootstrapSettings(5, n_jobs=0), "n_jobs"),
+        (lambda: SearchSettings(C_grid=()), "must not be empty"),
+        (lambda: SearchSettings(epsilon_grid=(0.0, -1.0)), "epsilon"),
+        (lambda: SearchSettings(n_jobs=0), "n_jobs"),
+    ],
+)
+def test_bad_search_and_bootstrap_settings(build, message):
+    with pytest.raises(InputError, match=message):
+        build()
+
+
+def test_labels_name_the_derivative_and_remedy_objects_too():
+    pipeline = Pipeline(SavitzkyGolay(window=9), "ols", Structured(), refine=OutputErrorSettings())
+    assert pipeline.label == "ols:savgol+structured(mariner-pmm)+refine"
+    assert Pipeline(remedy="none").remedy is None
+    assert Pipeline.from_spec(Pipeline("spline", "ridge", "difference").label) == Pipeline(
+        "spline", "ridge", "difference"
+    )
+
+
+def test_fit_is_the_regression_with_its_standard_errors_bit_for_bit():
+    problem = training_problem()
+    expected = fit_problem(problem, mariner(), "svr", 1e8, 0.0)
+    result = Pipeline("central4", "svr").fit(list(training_trials()), mariner())
+    np.testing.assert_array_equal(result.vector(), expected.vector())
+    assert result.settings == expected.settings
+    errors = result.diagnostics["regression_uncertainty"]["standard_error"]
+    for equation in EQUATIONS:
+        assert problem.standard_errors(equation, expected.values).items() <= errors.items()
+
+
+def test_a_failed_refinement_carries_the_regression_estimate(monkeypatch):
+    def diverging(*args):
+        raise InputError("trial 'turn': the simulation diverged")
+
+    monkeypatch.setattr(pipeline_module, "_refine", diverging)
+    pipeline = Pipeline("central4", "ols", refine=OutputErrorSettings())
+    with pytest.raises(RefinementFailed, match="diverged") as caught:
+        pipeline.fit(list(training_trials()), mariner())
+    regression = dataclasses.replace(pipeline, refine=None).fit(list(training_trials()), mariner())
+    start = caught.value.start
+    np.testing.assert_array_equal(start.vector(), regression.vector())
+    assert (
+        start.diagnostics["regression_uncertainty"]
+        == (regression.diagnostics["regression_uncertainty"])
+    )
+
+
+def test_refining_needs_two_trials_before_any_work(monkeypatch):
+    monkeypatch.setattr(pipeline_module, "build_problem", None)  # never reached
+    with pytest.raises(InputError, match="at least two trials"):
+        Pipeline(refine=OutputErrorSettings()).fit(training_trials()[0], mariner())
+
+
+def test_identifiability_doubts_are_warnings(monkeypatch):
+    monkeypatch.setattr(pipeline_module, "check_identifiable", lambda problem: ["one side only"])
+    with pytest.warns(IdentifiabilityWarning, match="one side only"):
+        Pipeline("central4", "ols").fit(list(training_trials()), mariner())
+
+
+def test_progress_is_reported_per_stage(monkeypatch):
+    def refine(start, trials, ship, regress, basis, settings, progress):
+        for done in range(1, len(trials) + 2):
+            progress(done, len(trials) + 1)
+        raise InputError("stop here")
+
+    monkeypatch.setattr(pipeline_module, "_refine", refine)
+    seen = []
+    with pytest.raises(RefinementFailed):
+        Pipeline("central4", "ols", refine=OutputErrorSettings()).fit(
+            list(training_trials()), mariner(), progress=lambda *report: seen.append(report)
+        )
+    stage = pipeline_module.REFINE_STAGE
+    assert seen == [(stage, done, 5) for done in range(1, 6)]
