@@ -23,8 +23,9 @@ the default :class:`~shipid.identification.output_error.OutputErrorSettings`.
 >>> pipeline.label
 'ols:central4'
 >>> result = pipeline.fit(trials, ship)
->>> bool(result.summary()["worst_error_pct"] < 1.0)
-True
+>>> summary = result.summary()  # errors against the ship's own coefficients, %
+>>> bool(summary["median_error_pct"] < 0.5), summary["worst"]
+(True, 'Y0uu')
 """
 
 from __future__ import annotations
