@@ -50,6 +50,7 @@ from typing import cast
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import solve_triangular
+from threadpoolctl import threadpool_limits
 
 _STEP_FRACTION = 0.99  # fraction of the distance to the boundary taken by each step
 
@@ -281,6 +282,21 @@ def solve_svr(
         The iterations also stop once the complementarity has fallen by 1e-14 from the start,
         where rounding rather than progress dominates.
     """
+    # one BLAS thread: the thin QR factors of every iteration ran 2x slower with the default
+    # threads on a busy 2-core machine (shipid identify: 18 s against 36 s), and gain nothing
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _iterate(A, y, q, eps, tol, max_iter)
+
+
+def _iterate(
+    A: NDArray[np.float64],
+    y: NDArray[np.float64],
+    q: NDArray[np.float64],
+    eps: float,
+    tol: float,
+    max_iter: int,
+) -> SVRSolution:
+    """The Mehrotra iterations of :func:`solve_svr`."""
     x = _start(A, y, eps)
     floor = 1e-14 * x.gap()
     scale = 1e-6 * float(np.abs(y).sum())

@@ -31,6 +31,7 @@ measured rudder (:func:`shipid.validation.compare_measured`).
 from __future__ import annotations
 
 import tomllib
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from importlib import resources
@@ -39,14 +40,13 @@ from typing import Any
 
 from shipid.errors import InputError
 from shipid.identification.checks import PhysicalCheck, physical_checks
-from shipid.identification.fit import fit_problem
-from shipid.identification.regression import build_problem, check_identifiable
+from shipid.identification.pipeline import IdentifiabilityWarning, Pipeline
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.io.formats import Format, load_format
 from shipid.io.importer import import_trials
 from shipid.ship import Ship, load_ship
 from shipid.trial import Trial
-from shipid.validation import MeasuredComparison, StateEnvelope, approach_speed, compare_measured
+from shipid.validation import MeasuredComparison, StateEnvelope, compare_measured
 
 Progress = Callable[[str], None]
 BUILTIN_CASES: tuple[str, ...] = ("kvlcc2",)
@@ -207,7 +207,7 @@ def run_case(
     """Import every source, identify on the training sources, predict every other trial.
 
     Raises :class:`InputError` when the training trials cannot determine the coefficients
-    (:func:`~shipid.identification.regression.check_identifiable`), naming those they do not
+    (:meth:`~shipid.identification.Pipeline.fit`), naming those they do not
     excite.
     """
     folder = case.data if data is None else Path(data)
@@ -219,12 +219,12 @@ def run_case(
         trials[source.name] = _import_source(source, folder, case.ship)
     training = [t for name in case.train for t in trials[name]]
     progress(f"identifying from {len(training)} trials ({case.derivative}, {case.method})")
-    problem = build_problem(
-        training, case.ship, case.derivative, [approach_speed(t) for t in training]
-    )
-    for message in check_identifiable(problem):
-        progress(f"warning: {message}")
-    identified = fit_problem(problem, case.ship, case.method)
+    pipeline = Pipeline(case.derivative, case.method, approach="trial")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IdentifiabilityWarning)
+        identified = pipeline.fit(training, case.ship)
+    for warning in caught:
+        progress(f"warning: {warning.message}")
     ship = replace(case.ship, coefficients=identified.values)
     envelope = StateEnvelope.of(ship, training)
     held_out = [t for s in case.sources if s.name not in case.train for t in trials[s.name]]

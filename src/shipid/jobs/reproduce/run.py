@@ -27,13 +27,7 @@ from numpy.typing import NDArray
 
 from shipid.document import Document
 from shipid.files import staged_directory
-from shipid.identification import (
-    IdentifiedCoefficients,
-    build_problem,
-    derivative_estimator,
-    fit_problem,
-    search_hyperparameters,
-)
+from shipid.identification import IdentifiedCoefficients, Pipeline, SearchSettings
 from shipid.imo import assess
 from shipid.jobs.reproduce.report import manoeuvre_name, write_report
 from shipid.jobs.reproduce.settings import IMPROVED_METHOD, PAPER, Settings
@@ -45,8 +39,6 @@ from shipid.simulate import simulate
 from shipid.study import (
     StudyResult,
     StudySettings,
-    parse_method,
-    run_method,
     run_noise_study,
     write_study_files,
 )
@@ -68,15 +60,12 @@ def identify_all(
     * improved: :data:`IMPROVED_METHOD`.
     """
     progress("identifying: faithful (forward differences, C = 1e8, eps = 0)")
-    euler = build_problem(training, ship, derivative_estimator("euler"))
-    faithful = fit_problem(euler, ship, method="svr", C=1e8, epsilon=0.0)
+    faithful = Pipeline("euler", "svr", C=1e8, epsilon=0.0).fit(training, ship)
     progress("identifying: grid search over eps and C (leave one manoeuvre out)")
-    search = search_hyperparameters(
-        euler, C_grid=settings.grid_C, epsilon_grid=settings.grid_epsilon
-    )
-    grid = fit_problem(euler, ship, method="svr", C=search.C, epsilon=search.epsilon)
+    search = SearchSettings(C_grid=settings.grid_C, epsilon_grid=settings.grid_epsilon)
+    grid = Pipeline("euler", "svr", search=search).fit(training, ship)
     progress(f"identifying: improved ({IMPROVED_METHOD}, output-error refinement)")
-    improved = run_method(parse_method(IMPROVED_METHOD), training, ship)
+    improved = Pipeline.from_spec(IMPROVED_METHOD).fit(training, ship)
     return {"faithful": faithful, "grid": grid, "improved": improved}
 
 
@@ -110,7 +99,9 @@ def _write_study(
     seed 0 at the first level, if the study ran that method."""
     (stage / "noise_study").mkdir()
     write_study_files(study, stage / "noise_study", stage / "figures" / "noise_study.png")
-    example = study.results.get((settings.study_levels[0], 0, parse_method(IMPROVED_METHOD).label))
+    example = study.results.get(
+        (settings.study_levels[0], 0, Pipeline.from_spec(IMPROVED_METHOD).label)
+    )
     if example is not None:
         example.write_json(stage / "coefficients" / "noisy_improved.json")
     return example

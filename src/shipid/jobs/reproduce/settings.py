@@ -13,10 +13,10 @@ FIGURE_FORMATS = ("png", "svg", "pdf")
 
 
 IMPROVED_METHOD = "svr:kalman+refine"
-"""The *improved* pipeline, as a :func:`shipid.study.parse_method` spec: in the 20-seed noise
-study of the README the best method that assumes nothing about the ship (``svr:spline+refine``
-is as good, within the spread over seeds, and ten times slower; the structured remedy does
-better only through ties that hold exactly for the simulated Mariner)."""
+"""The *improved* pipeline, as a :meth:`~shipid.identification.Pipeline.from_spec` spec: in
+the 20-seed noise study of the README the best method that assumes nothing about the ship
+(``svr:spline+refine`` is as good, within the spread over seeds, and ten times slower; the
+structured remedy does better only through ties that hold exactly for the simulated Mariner)."""
 
 
 def generalisation_manoeuvres() -> list[Manoeuvre]:
@@ -48,7 +48,7 @@ class Settings:
     study_seeds : int
         Seeds per level (0: no noise study).
     study_methods : tuple of str
-        Its method specs (:func:`shipid.study.parse_method`).
+        Its method specs (:meth:`~shipid.identification.Pipeline.from_spec`).
     training : tuple of Manoeuvre
         The training manoeuvres (default :func:`~shipid.manoeuvres.paper_training_set`).
     unseen : tuple of Manoeuvre
