@@ -10,7 +10,7 @@ from shipid.cli import app
 from shipid.ship import load_coefficients
 from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
-from support import training_trials, write_trials
+from support import short_trials, training_trials, write_trials
 
 runner = CliRunner()
 
@@ -83,9 +83,10 @@ def test_identify_with_savgol_options_and_csv_table(trial_files, tmp_path):
 
 
 @pytest.mark.slow
-def test_identify_with_search(trial_files, tmp_path):
+def test_identify_with_search(tmp_path):
     out = tmp_path / "c.json"
-    result = run(*trial_files, "--search", "--out", out)
+    short = write_trials(tmp_path, short_trials())  # the search's wiring, on 120 s trials
+    result = run(*short, "--search", "--out", out)
     assert result.exit_code == 0, result.output
     settings = json.loads(out.read_text())["settings"]
     assert settings["search"] == "leave-one-manoeuvre-out"
