@@ -249,17 +249,3 @@ def test_reference_speed_scaling_matches_an_independent_numpy_model(mariner):
     np.testing.assert_allclose(trial.u - U0, ref.y[0], atol=1e-6)
     # and the scaling matters: the instantaneous model turns differently
     assert np.max(np.abs(simulate(mariner, turn, duration=150, rate=1).psi - trial.psi)) > 1e-3
-
-
-def test_a_rudder_sequence_reads_from_csv(tmp_path):
-    path = tmp_path / "orders.csv"
-    path.write_text("t,delta_c_deg\n0,0\n10,-20\n60,20\n")
-    sequence = RudderSequence.read(path, execute_time=5.0)
-    np.testing.assert_array_equal(sequence.time, [0.0, 10.0, 60.0])
-    np.testing.assert_allclose(sequence.command, np.radians([0.0, -20.0, 20.0]))
-    assert (sequence.execute_time, sequence.name) == (5.0, "orders")
-    (tmp_path / "bad.csv").write_text("time,delta\n0,0\n")
-    with pytest.raises(InputError, match=r"bad.csv: missing column\(s\) t, delta_c_deg"):
-        RudderSequence.read(tmp_path / "bad.csv")
-    with pytest.raises(InputError, match="cannot be read"):
-        RudderSequence.read(tmp_path / "missing.csv")

@@ -21,7 +21,7 @@ def test_round_trip_is_exact(tmp_path, trial, suffix):
 
 def test_csv_header_is_exactly_the_columns(tmp_path, trial):
     path = tmp_path / "t.csv"
-    trial.to_csv(path)
+    trial.write(path)
     assert path.read_text().splitlines()[0] == ",".join(COLUMNS)
     assert list(trial.to_dataframe().columns) == list(COLUMNS)
 
@@ -50,7 +50,7 @@ def _write_frame(tmp_path, frame):
 def test_bad_trial_files_are_rejected_with_the_file_and_column(tmp_path, trial, corrupt, message):
     path = _write_frame(tmp_path, corrupt(trial.to_dataframe()))
     with pytest.raises(InputError) as err:
-        Trial.read_csv(path)
+        Trial.read(path)
     assert message in str(err.value) and str(path) in str(err.value)
 
 
@@ -67,7 +67,7 @@ def test_failed_write_leaves_nothing(tmp_path, trial, monkeypatch):
 
     monkeypatch.setattr(pd.DataFrame, "to_csv", broken)
     with pytest.raises(OSError):
-        trial.to_csv(tmp_path / "t.csv")
+        trial.write(tmp_path / "t.csv")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -82,7 +82,7 @@ def test_written_files_get_ordinary_permissions(tmp_path, trial):
 
     mask = os.umask(0o022)
     try:
-        trial.to_csv(tmp_path / "t.csv")
+        trial.write(tmp_path / "t.csv")
     finally:
         os.umask(mask)
     assert stat.S_IMODE((tmp_path / "t.csv").stat().st_mode) == 0o644

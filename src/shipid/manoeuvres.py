@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -147,33 +146,6 @@ class RudderSequence:
     @property
     def label(self) -> str:
         return self.name
-
-    @classmethod
-    def read(cls, path: str | Path, execute_time: float = 0.0) -> RudderSequence:
-        """Rudder orders from a CSV file with columns ``t`` (s, counted from ``execute_time``)
-        and ``delta_c_deg`` (deg, model sign), held between samples; named after the file.
-
-        Raises
-        ------
-        InputError
-            If the file cannot be read or lacks a column, naming the file.
-        """
-        import pandas as pd
-
-        path = Path(path)
-        try:
-            frame = pd.read_csv(path)
-        except (OSError, ValueError) as err:
-            raise InputError(f"{path}: cannot be read ({err})") from None
-        missing = [c for c in ("t", "delta_c_deg") if c not in frame.columns]
-        if missing:
-            raise InputError(f"{path}: missing column(s) {', '.join(missing)}")
-        return cls(
-            frame["t"].to_numpy(float),
-            np.radians(frame["delta_c_deg"].to_numpy(float)),
-            execute_time=execute_time,
-            name=path.stem,
-        )
 
     @classmethod
     def prbs(

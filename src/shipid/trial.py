@@ -22,7 +22,7 @@ last when present); Parquet files the same columns.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -31,7 +31,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
-from shipid.files import atomic_output
 from shipid.plausibility import check_angle_channels
 
 if TYPE_CHECKING:
@@ -48,8 +47,8 @@ OPTIONAL_COLUMNS: tuple[str, ...] = ("n",)
 class Trial:
     """A manoeuvre record: one array per column of :data:`COLUMNS`, each of shape (n,).
 
-    Build one with :meth:`from_columns` (validated), :func:`shipid.simulate` or the readers
-    :meth:`read_csv`, :meth:`read_parquet`.  ``name`` labels the trial (e.g. the manoeuvre);
+    Build one with :meth:`from_columns` (validated), :func:`shipid.simulate` or :meth:`read`
+    (files: :mod:`shipid.io.files`).  ``name`` labels the trial (e.g. the manoeuvre);
     ``n`` is the optional propeller speed, rev/s, shape (n,) (None when not measured).
     """
 
@@ -153,62 +152,20 @@ class Trial:
             source=source,
         )
 
-    def to_csv(self, path: str | Path) -> None:
-        """Write the trial to CSV with the header :data:`COLUMNS` (full float precision)."""
-        with atomic_output(path) as tmp:
-            self.to_dataframe().to_csv(tmp, index=False, float_format="%.17g")
-
-    def to_parquet(self, path: str | Path) -> None:
-        """Write the trial to a Parquet file with columns :data:`COLUMNS`."""
-        with atomic_output(path) as tmp:
-            self.to_dataframe().to_parquet(tmp, index=False)
-
-    @classmethod
-    def read_csv(cls, path: str | Path) -> Trial:
-        """Read and validate a trial CSV file (see :meth:`from_columns` for the checks)."""
-        path = Path(path)
-        import pandas as pd
-
-        frame = _read_table(path, pd.read_csv)
-        return cls.from_dataframe(frame, name=path.stem, source=str(path))
-
-    @classmethod
-    def read_parquet(cls, path: str | Path) -> Trial:
-        """Read and validate a trial Parquet file."""
-        path = Path(path)
-        import pandas as pd
-
-        frame = _read_table(path, pd.read_parquet)
-        return cls.from_dataframe(frame, name=path.stem, source=str(path))
-
     @classmethod
     def read(cls, path: str | Path) -> Trial:
-        """Read a trial from ``.csv`` or ``.parquet`` by its file extension."""
-        suffix = Path(path).suffix.lower()
-        if suffix == ".parquet":
-            return cls.read_parquet(path)
-        if suffix == ".csv":
-            return cls.read_csv(path)
-        raise InputError(f"{path}: unknown trial file type {suffix!r}; use .csv or .parquet")
+        """Read and validate a trial from ``.csv`` or ``.parquet``
+        (:func:`shipid.io.files.read_trial`)."""
+        from shipid.io.files import read_trial
+
+        return read_trial(path)
 
     def write(self, path: str | Path) -> None:
-        """Write to ``.csv`` or ``.parquet`` by the file extension."""
-        suffix = Path(path).suffix.lower()
-        if suffix == ".parquet":
-            self.to_parquet(path)
-        elif suffix == ".csv":
-            self.to_csv(path)
-        else:
-            raise InputError(f"{path}: unknown trial file type {suffix!r}; use .csv or .parquet")
+        """Write to ``.csv`` or ``.parquet`` by the extension
+        (:func:`shipid.io.files.write_trial`)."""
+        from shipid.io.files import write_trial
 
-
-def _read_table(path: Path, reader: Callable[[Path], pd.DataFrame]) -> pd.DataFrame:
-    if not path.is_file():
-        raise InputError(f"trial file {str(path)!r} does not exist")
-    try:
-        return reader(path)
-    except Exception as err:  # pandas/pyarrow raise many types for unreadable files
-        raise InputError(f"{path}: cannot be read as a trial table ({err})") from None
+        write_trial(self, path)
 
 
 class Trials(list[Trial]):

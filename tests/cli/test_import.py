@@ -34,7 +34,7 @@ def test_import_writes_one_trial_per_input(tmp_path):
     result = run("import", first, second, "--format", fmt, "--out", out)
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in out.iterdir()) == ["run1.csv", "run2.csv"]
-    np.testing.assert_allclose(Trial.read_csv(out / "run2.csv").data, zigzag().data, atol=1e-9)
+    np.testing.assert_allclose(Trial.read(out / "run2.csv").data, zigzag().data, atol=1e-9)
     assert "run1: 800 samples, 199.8 s at 4 Hz, approach speed 7.72 m/s" in said(result)
     again = run("import", first, "--format", fmt, "--out", out)
     assert again.exit_code == 2 and "exists; use --force" in said(again)

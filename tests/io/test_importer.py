@@ -106,8 +106,8 @@ def test_propeller_speed_survives_csv_and_parquet(tmp_path):
         back = Trial.read(tmp_path / f"zz{suffix}")
         np.testing.assert_array_equal(back.n, trial.n)
         np.testing.assert_array_equal(back.data, trial.data)
-    zigzag().to_csv(tmp_path / "plain.csv")
-    assert Trial.read_csv(tmp_path / "plain.csv").n is None
+    zigzag().write(tmp_path / "plain.csv")
+    assert Trial.read(tmp_path / "plain.csv").n is None
     frame = trial.to_dataframe()
     frame.loc[3, "n"] = np.nan
     with pytest.raises(InputError, match="column 'n' has 1 NaN"):

@@ -52,7 +52,7 @@ def test_every_output_is_written(results):
     for name in ("faithful", "grid", "improved"):
         document = json.loads((results / "coefficients" / f"{name}.json").read_text())
         assert set(document["coefficients"]) == set(COEFFICIENT_NAMES)
-    assert [Trial.read_csv(results / "trials" / f"{n}.csv").name for n in TRAINING] == TRAINING
+    assert [Trial.read(results / "trials" / f"{n}.csv").name for n in TRAINING] == TRAINING
     assert (results / "figures" / "noise_study.png").stat().st_size > 10_000
     summary = pd.read_csv(results / "noise_study" / "summary.csv")
     assert list(summary["method"]) == list(QUICK.study_methods)

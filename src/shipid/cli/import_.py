@@ -36,7 +36,7 @@ def import_command(
         trials = import_trials(files, format_, load_ship(ship))
     with staged_directory(out, force) as stage:
         for trial in trials:
-            trial.to_csv(stage / f"{trial.name}.csv")
+            trial.write(stage / f"{trial.name}.csv")
     for warning in caught:
         error_console.print(
             f"[bold yellow]warning:[/] {warning.message}", highlight=False, soft_wrap=True

@@ -23,8 +23,8 @@ def resample_command(
 ) -> None:
     """Resample a trial uniformly: columns interpolated linearly in time (heading unwrapped),
     the commanded rudder delta_c held; no low-pass filter."""
-    from shipid.cli.simulate import TRIAL_SUFFIXES
     from shipid.files import check_output_paths
+    from shipid.io.files import TRIAL_SUFFIXES
     from shipid.trial import Trial
 
     check_output_paths({"--out": (out, TRIAL_SUFFIXES)})

@@ -38,7 +38,6 @@ class TrialKind(StrEnum):
 ShipOption = Annotated[str, typer.Option(help="Built-in ship name or path of a TOML ship file.")]
 
 
-TRIAL_SUFFIXES = (".csv", ".parquet")
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
@@ -71,12 +70,13 @@ def build_manoeuvre(
     sequence: Path | None,
 ) -> Manoeuvre:
     """The manoeuvre the ``simulate`` options describe (angles given in degrees)."""
+    from shipid.io.files import read_rudder_sequence
     from shipid.manoeuvres import RudderSequence, Turning, ZigZag
 
     if kind is ManoeuvreKind.sequence:
         if sequence is None:
             raise InputError("--sequence FILE is required for --manoeuvre sequence")
-        return RudderSequence.read(sequence, execute_time=execute_time)
+        return read_rudder_sequence(sequence, execute_time=execute_time)
     delta = _rudder_radians(rudder, ship, f"--manoeuvre {kind.value}")
     if kind is ManoeuvreKind.turning:
         return Turning(delta, side=side.value, execute_time=execute_time)
@@ -140,6 +140,7 @@ def simulate_command(
 ) -> None:
     """Simulate a manoeuvre and write the trial (SI units, radians)."""
     from shipid.files import atomic_outputs, check_output_paths
+    from shipid.io.files import TRIAL_SUFFIXES
     from shipid.manoeuvres import ZigZag
     from shipid.metrics import infer_kind
     from shipid.noise import parse_noise

@@ -44,7 +44,7 @@ def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path
         for name, trials in result.trials.items():
             (folder / "trials" / name).mkdir(parents=True)
             for trial in trials:
-                trial.to_csv(folder / "trials" / name / f"{trial.name}.csv")
+                trial.write(folder / "trials" / name / f"{trial.name}.csv")
         (folder / "coefficients").mkdir()
         result.identified.write_json(folder / "coefficients" / "identified.json")
         (folder / "tables").mkdir()

@@ -164,7 +164,7 @@ def reproduce(
         )
         assert isinstance(training, list)
         for trial in training:
-            trial.to_csv(stage / "trials" / f"{trial.name}.csv")
+            trial.write(stage / "trials" / f"{trial.name}.csv")
         results = identify_all(training, ship, settings, progress)
         for name, result in results.items():
             result.write_json(stage / "coefficients" / f"{name}.json")
