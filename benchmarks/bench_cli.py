@@ -50,7 +50,7 @@ def write_training_trials(folder: Path) -> list[str]:
     paths = []
     for i, trial in enumerate(trials):
         path = folder / f"training_{i}.csv"
-        trial.to_csv(path)
+        trial.write(path)
         paths.append(str(path))
     return paths
 

@@ -44,7 +44,7 @@ def _zigzag():
 def test_unit_mistakes_are_refused_by_every_reader(tmp_path, trial, columns, message):
     data = _with(trial(), **columns)
     path = tmp_path / "bad.csv"
-    Trial(data, name="bad").to_csv(path)  # the constructor does not validate; readers do
+    Trial(data, name="bad").write(path)  # the constructor does not validate; readers do
     with pytest.raises(InputError, match=message) as caught:
         Trial.read(path)
     assert str(path) in str(caught.value)

@@ -23,12 +23,12 @@ def files(tmp_path_factory):
     paths = dict(zip(("turn", "zigzag"), write_trials(folder, [turn, zigzag]), strict=True))
     degrees = turn.data.copy()
     degrees[:, COLUMNS.index("psi")] = np.degrees(degrees[:, COLUMNS.index("psi")])
-    Trial(degrees, name="deg").to_csv(paths.setdefault("psi_degrees", folder / "deg.csv"))
-    Trial(turn.data[:2], name="two").to_csv(paths.setdefault("two_rows", folder / "two.csv"))
+    Trial(degrees, name="deg").write(paths.setdefault("psi_degrees", folder / "deg.csv"))
+    Trial(turn.data[:2], name="two").write(paths.setdefault("two_rows", folder / "two.csv"))
     t = np.arange(40) * 0.5  # a straight run: rudder amidships, no yaw
     straight = np.column_stack([t, 7.7 * t, *np.zeros((2, 40)), 7.7 + 0 * t, *np.zeros((4, 40))])
     straight = np.column_stack([straight, 7.7 + 0 * t])
-    Trial(straight, name="straight").to_csv(paths.setdefault("straight", folder / "s.csv"))
+    Trial(straight, name="straight").write(paths.setdefault("straight", folder / "s.csv"))
     (paths.setdefault("bad_toml", folder / "ship.toml")).write_bytes(b'name = "x\xff"\n')
     partial = {"coefficients": {"Nd": -200e-5}}
     (paths.setdefault("partial", folder / "partial.json")).write_text(json.dumps(partial))
