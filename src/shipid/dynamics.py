@@ -75,7 +75,7 @@ def ship_parameters(ship: Ship) -> NDArray[np.float64]:
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _monomial_tree(powers):
     """The term set's monomials as a tree: node 0 is 1, node m is node ``parent[m]`` times
     variable ``var[m]`` (0..3: u', v', r', delta); ``term_node[k]`` is term k's monomial.
@@ -106,120 +106,143 @@ def _monomial_tree(powers):
     return parent[:n], var[:n], term_node
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _model(coef, powers, equation):
-    """The force model for the kernels: (parent, var, term_node, equation, node coefficients
-    (n_nodes, 3): the X, Y, N coefficient of each monomial) from the term tables."""
+    """The force model for the kernels from the term tables: ``nodes`` (n_nodes, 6), one row
+    per monomial of :func:`_monomial_tree` holding its parent node, its variable (0..3, as
+    floats), its X, Y, N coefficients and a slot for its value; and ``term_node`` (n_terms,).
+
+    One array keeps the hot loop free of numba's reference counting of many arrays.
+    """
     parent, var, term_node = _monomial_tree(powers)
-    node_coef = np.zeros((parent.shape[0], 3))
+    nodes = np.zeros((parent.shape[0], 6))
+    nodes[:, 0], nodes[:, 1] = parent, var
     for k in range(coef.shape[0]):
-        node_coef[term_node[k], equation[k]] += coef[k]
-    return parent, var, term_node, equation, node_coef
+        nodes[term_node[k], 2 + equation[k]] += coef[k]
+    return nodes, term_node
 
 
-@njit(cache=True)
-def _forces(up, vp, rp, delta, model, x, mono):
-    """X', Y', N' of the primed variables; fills the monomials ``mono`` (n_nodes,)."""
-    parent, var, node_coef = model[0], model[1], model[4]
-    x[0], x[1], x[2], x[3] = up, vp, rp, delta
-    mono[0] = 1.0
-    f_x, f_y, f_n = node_coef[0, 0], node_coef[0, 1], node_coef[0, 2]
-    for m in range(1, parent.shape[0]):
-        value = mono[parent[m]] * x[var[m]]
-        mono[m] = value
-        f_x += node_coef[m, 0] * value
-        f_y += node_coef[m, 1] * value
-        f_n += node_coef[m, 2] * value
+@njit(cache=True, error_model="numpy")
+def _forces(primed, nodes):
+    """X', Y', N' of the primed variables ``primed`` = (u', v', r', delta); leaves each
+    monomial's value in ``nodes[:, 5]``."""
+    nodes[0, 5] = 1.0
+    f_x, f_y, f_n = nodes[0, 2], nodes[0, 3], nodes[0, 4]
+    for m in range(1, nodes.shape[0]):
+        value = nodes[int(nodes[m, 0]), 5] * primed[int(nodes[m, 1])]
+        nodes[m, 5] = value
+        f_x += nodes[m, 2] * value
+        f_y += nodes[m, 3] * value
+        f_n += nodes[m, 4] * value
     return f_x, f_y, f_n
 
 
-@njit(cache=True)
-def _force_gradient(model, x, mono, dmono, grad):
-    """``grad[e, i]`` = dF_e / d(u', v', r', delta)[i] after :func:`_forces` filled ``mono``;
-    ``dmono`` (n_nodes, 4) is scratch."""
-    parent, var, node_coef = model[0], model[1], model[4]
+@njit(cache=True, error_model="numpy")
+def _force_gradient(primed, nodes, dmono, grad):
+    """``grad[e, i]`` = dF_e / d(u', v', r', delta)[i] after :func:`_forces` filled the
+    monomials; ``dmono`` (n_nodes, 4) is scratch."""
     dmono[0, :] = 0.0
     grad[:] = 0.0
-    for m in range(1, parent.shape[0]):
-        p, v = parent[m], var[m]
+    for m in range(1, nodes.shape[0]):
+        p, v = int(nodes[m, 0]), int(nodes[m, 1])
         for i in range(4):
-            dmono[m, i] = dmono[p, i] * x[v]
-        dmono[m, v] += mono[p]
+            dmono[m, i] = dmono[p, i] * primed[v]
+        dmono[m, v] += nodes[p, 5]
         for e in range(3):
             for i in range(4):
-                grad[e, i] += node_coef[m, e] * dmono[m, i]
+                grad[e, i] += nodes[m, 2 + e] * dmono[m, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def polynomial_forces(up, vp, rp, delta, coef, powers, equation):
     """X', Y', N' (nondimensional) of the primed motion variables; coef has shape (n_terms,)."""
-    model = _model(coef, powers, equation)
-    return _forces(up, vp, rp, delta, model, np.empty(4), np.empty(model[0].shape[0]))
+    return _forces((up, vp, rp, delta), _model(coef, powers, equation)[0])
 
 
-@njit(cache=True)
-def _speed(du, v, params):
-    """The nondimensionalising speed U (m/s) and dU/d(du), dU/dv."""
-    u_total = params[1] + du
-    if params[10] == 1.0:
-        return params[1], 0.0, 0.0
+@njit(cache=True, error_model="numpy")
+def _parameters(params):
+    """The :func:`ship_parameters` array as a tuple, the kernels' form."""
+    return (
+        params[0],
+        params[1],
+        params[2],
+        params[3],
+        params[4],
+        params[5],
+        params[6],
+        params[7],
+        params[8],
+        params[9],
+        params[10],
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def _speed(du, v, p):
+    """The nondimensionalising speed U (m/s) and dU/d(du), dU/dv; ``p`` from
+    :func:`_parameters`."""
+    u_total = p[1] + du
+    if p[10] == 1.0:
+        return p[1], 0.0, 0.0
     speed = math.sqrt(u_total * u_total + v * v)
     return speed, u_total / speed, v / speed
 
 
-@njit(cache=True)
-def _derivative(state, delta_c, model, params, x, mono, out):
-    """:func:`state_derivative` for the :func:`_model` ``model`` with scratch ``x`` (4,) and
-    ``mono`` (n_nodes,)."""
-    length, u_nominal = params[0], params[1]
-    m11, m22, m23, m32, m33 = params[2], params[3], params[4], params[5], params[6]
-    max_angle, max_rate, time_constant = params[7], params[8], params[9]
-    du, v, r, psi, delta = state[0], state[1], state[2], state[5], state[6]
+@njit(cache=True, error_model="numpy")
+def _rates(y, delta_c, nodes, p):
+    """d(state)/dt as a 7-tuple at the state ``y`` (7-tuple) for the command ``delta_c``
+    (rad), the :func:`_model` ``nodes`` and the :func:`_parameters` ``p``."""
+    length, u_nominal = p[0], p[1]
+    m11, m22, m23, m32, m33 = p[2], p[3], p[4], p[5], p[6]
+    max_angle, max_rate, time_constant = p[7], p[8], p[9]
+    du, v, r, psi, delta = y[0], y[1], y[2], y[5], y[6]
     u_total = u_nominal + du
-    speed = _speed(du, v, params)[0]
-    x_force, y_force, n_moment = _forces(
-        du / speed, v / speed, r * length / speed, delta, model, x, mono
-    )
+    speed = _speed(du, v, p)[0]
+    x_force, y_force, n_moment = _forces((du / speed, v / speed, r * length / speed, delta), nodes)
     scale = speed * speed / length  # U^2 / L
     det = m22 * m33 - m23 * m32
-    out[0] = x_force * scale / m11
-    out[1] = (m33 * y_force - m23 * n_moment) * scale / det
-    out[2] = (-m32 * y_force + m22 * n_moment) * scale / (det * length)
     cos_psi, sin_psi = math.cos(psi), math.sin(psi)
-    out[3] = u_total * cos_psi - v * sin_psi
-    out[4] = u_total * sin_psi + v * cos_psi
-    out[5] = r
     command = min(max(delta_c, -max_angle), max_angle)
-    out[6] = min(max((command - delta) / time_constant, -max_rate), max_rate)
+    return (
+        x_force * scale / m11,
+        (m33 * y_force - m23 * n_moment) * scale / det,
+        (-m32 * y_force + m22 * n_moment) * scale / (det * length),
+        u_total * cos_psi - v * sin_psi,
+        u_total * sin_psi + v * cos_psi,
+        r,
+        min(max((command - delta) / time_constant, -max_rate), max_rate),
+    )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def state_derivative(state, delta_c, coef, powers, equation, params, out):
     """Write d(state)/dt into ``out`` (shape (7,)) for the rudder command ``delta_c`` (rad).
 
     ``coef`` is the coefficient vector (n_terms,) of the term tables ``powers``, ``equation``
     (:func:`shipid.terms.kernel_tables`) and ``params`` the output of :func:`ship_parameters`.
     """
-    model = _model(coef, powers, equation)
-    _derivative(state, delta_c, model, params, np.empty(4), np.empty(model[0].shape[0]), out)
+    y = (state[0], state[1], state[2], state[3], state[4], state[5], state[6])
+    rates = _rates(y, delta_c, _model(coef, powers, equation)[0], _parameters(params))
+    for i in range(N_STATES):
+        out[i] = rates[i]
 
 
-@njit(cache=True)
-def _tangent(state, delta_c, model, params, work, sens, out):
+@njit(cache=True, error_model="numpy")
+def _tangent(state, delta_c, nodes, terms, p, work, sens, out):
     """``out`` (7, P) = d f / d state @ ``sens`` (7, P) + d f / d coefficients (first n_terms
-    columns if P = n_terms + 7), f the state derivative at ``state``; ``work`` from
-    :func:`_work`."""
-    x, mono, dmono, grad = work[2], work[3], work[4], work[5]
-    term_node, equation = model[2], model[3]
-    length, u_nominal = params[0], params[1]
-    m11, m22, m23, m32, m33 = params[2], params[3], params[4], params[5], params[6]
-    max_angle, max_rate, time_constant = params[7], params[8], params[9]
+    columns if P = n_terms + 7), f the state derivative at ``state``; ``terms`` is
+    (term_node, equation), ``work`` from :func:`_work`."""
+    dmono, grad = work[0], work[1]
+    term_node, equation = terms
+    length, u_nominal = p[0], p[1]
+    m11, m22, m23, m32, m33 = p[2], p[3], p[4], p[5], p[6]
+    max_angle, max_rate, time_constant = p[7], p[8], p[9]
     du, v, r, psi, delta = state[0], state[1], state[2], state[5], state[6]
     u_total = u_nominal + du
-    speed, ds_du, ds_dv = _speed(du, v, params)
+    speed, ds_du, ds_dv = _speed(du, v, p)
     up, vp, rp = du / speed, v / speed, r * length / speed
-    forces = _forces(up, vp, rp, delta, model, x, mono)
-    _force_gradient(model, x, mono, dmono, grad)
+    forces = _forces((up, vp, rp, delta), nodes)
+    _force_gradient((up, vp, rp, delta), nodes, dmono, grad)
     scale = speed * speed / length
     det = m22 * m33 - m23 * m32
     # d(primed variable)/d(du, v) and d(scale)/d(du, v)
@@ -243,17 +266,17 @@ def _tangent(state, delta_c, model, params, work, sens, out):
     command = min(max(delta_c, -max_angle), max_angle)
     rate = (command - delta) / time_constant
     dd_dd = -1.0 / time_constant if -max_rate < rate < max_rate else 0.0
-    for p in range(sens.shape[1]):
-        s_u, s_v, s_r, s_psi, s_d = sens[0, p], sens[1, p], sens[2, p], sens[5, p], sens[6, p]
+    for q in range(sens.shape[1]):
+        s_u, s_v, s_r, s_psi, s_d = sens[0, q], sens[1, q], sens[2, q], sens[5, q], sens[6, q]
         for i in range(3):
-            out[i, p] = grad[i, 0] * s_u + grad[i, 1] * s_v + grad[i, 2] * s_r + grad[i, 3] * s_d
-        out[3, p] = cos_psi * s_u - sin_psi * s_v + dx_dpsi * s_psi
-        out[4, p] = sin_psi * s_u + cos_psi * s_v + dy_dpsi * s_psi
-        out[5, p] = s_r
-        out[6, p] = dd_dd * s_d
+            out[i, q] = grad[i, 0] * s_u + grad[i, 1] * s_v + grad[i, 2] * s_r + grad[i, 3] * s_d
+        out[3, q] = cos_psi * s_u - sin_psi * s_v + dx_dpsi * s_psi
+        out[4, q] = sin_psi * s_u + cos_psi * s_v + dy_dpsi * s_psi
+        out[5, q] = s_r
+        out[6, q] = dd_dd * s_d
     n_coef = term_node.shape[0] if sens.shape[1] > N_STATES else 0  # coefficient columns?
     for k in range(n_coef):  # explicit dependence on the coefficients
-        value = mono[term_node[k]] * scale
+        value = nodes[term_node[k], 5] * scale
         if equation[k] == 0:
             out[0, k] += value / m11
         elif equation[k] == 1:
@@ -264,7 +287,7 @@ def _tangent(state, delta_c, model, params, work, sens, out):
             out[2, k] += m22 * value / (det * length)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _segment_command(
     t: float,
     j: int,
@@ -282,7 +305,18 @@ def _segment_command(
     return knot_value[j] + fraction * (knot_value[j + 1] - knot_value[j])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _segment_commands(t_a, t_b, j, knot_time, knot_value, n_knots, interpolation):
+    """The scheduled command (rad) at the start, middle and end of a step from t_a to t_b (s)
+    within segment j."""
+    return (
+        _segment_command(t_a, j, knot_time, knot_value, n_knots, interpolation),
+        _segment_command(0.5 * (t_a + t_b), j, knot_time, knot_value, n_knots, interpolation),
+        _segment_command(t_b, j, knot_time, knot_value, n_knots, interpolation),
+    )
+
+
+@njit(cache=True, error_model="numpy")
 def _last_knot_at(t: float, j: int, knot_time: NDArray[np.float64], n_knots: int) -> int:
     """Advance the segment index j past every knot at or before t."""
     while j + 1 < n_knots and knot_time[j + 1] <= t + _TIME_TOLERANCE:
@@ -290,51 +324,81 @@ def _last_knot_at(t: float, j: int, knot_time: NDArray[np.float64], n_knots: int
     return j
 
 
-@njit(cache=True)
-def _rk4_step(state, sens, h, dh, command, model, params, work):
-    """Advance ``state`` (7,) and its sensitivities ``sens`` (7, P) in place by one RK4 step.
+@njit(cache=True, error_model="numpy")
+def _stage(y, a, k):
+    """The RK4 stage state y + a k (7-tuples)."""
+    return (
+        y[0] + a * k[0],
+        y[1] + a * k[1],
+        y[2] + a * k[2],
+        y[3] + a * k[3],
+        y[4] + a * k[4],
+        y[5] + a * k[5],
+        y[6] + a * k[6],
+    )
 
-    ``h`` is the step (s), ``dh`` (P,) its derivative with respect to the sensitivity columns
-    (non-zero after a zig-zag reversal), ``command`` the command (start, mid, end), rad,
-    ``model`` from :func:`_model`, ``work`` from :func:`_work`.  With P = 0 only the state is
-    advanced.
-    """
-    k, stage, x, mono, kk, stage_sens = work[0], work[1], work[2], work[3], work[6], work[7]
-    n, n_sens = state.shape[0], sens.shape[1]
-    _derivative(state, command[0], model, params, x, mono, k[0])
-    if n_sens:
-        _tangent(state, command[0], model, params, work, sens, kk[0])
+
+@njit(cache=True, error_model="numpy")
+def _rk4_sum(y, h, k1, k2, k3, k4, i):
+    """Component i of the state after an RK4 step of h (s) with stage rates k1..k4."""
+    return y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True, error_model="numpy")
+def _rk4_states(y, h, command, nodes, p):
+    """One RK4 step of h (s) from the state ``y`` (7-tuple) for the command (start, mid, end),
+    rad: the state after it, the stage states and the stage rates (4-tuples of 7-tuples)."""
+    k1 = _rates(y, command[0], nodes, p)
+    y2 = _stage(y, 0.5 * h, k1)
+    k2 = _rates(y2, command[1], nodes, p)
+    y3 = _stage(y, 0.5 * h, k2)
+    k3 = _rates(y3, command[1], nodes, p)
+    y4 = _stage(y, h, k3)
+    k4 = _rates(y4, command[2], nodes, p)
+    end = (
+        _rk4_sum(y, h, k1, k2, k3, k4, 0),
+        _rk4_sum(y, h, k1, k2, k3, k4, 1),
+        _rk4_sum(y, h, k1, k2, k3, k4, 2),
+        _rk4_sum(y, h, k1, k2, k3, k4, 3),
+        _rk4_sum(y, h, k1, k2, k3, k4, 4),
+        _rk4_sum(y, h, k1, k2, k3, k4, 5),
+        _rk4_sum(y, h, k1, k2, k3, k4, 6),
+    )
+    return end, (y, y2, y3, y4), (k1, k2, k3, k4)
+
+
+@njit(cache=True, error_model="numpy")
+def _rk4_sensitivities(y, sens, h, dh, command, nodes, terms, p, work):
+    """Advance the sensitivities ``sens`` (7, P) in place through the RK4 step of h (s) from
+    the state ``y`` (7-tuple); ``dh`` (P,) is the derivative of h with respect to the columns
+    (non-zero after a zig-zag reversal), ``terms`` (term_node, equation), ``work`` from
+    :func:`_work`."""
+    kk, stage_sens = work[2], work[3]
+    stages, rates = _rk4_states(y, h, command, nodes, p)[1:]
+    n_sens = sens.shape[1]
+    _tangent(stages[0], command[0], nodes, terms, p, work, sens, kk[0])
     for s in range(3):
         a = 0.5 if s < 2 else 1.0
-        for i in range(n):
-            stage[i] = state[i] + a * h * k[s, i]
-        for i in range(n):
-            for p in range(n_sens):
-                stage_sens[i, p] = sens[i, p] + a * (h * kk[s, i, p] + k[s, i] * dh[p])
+        k = rates[s]
+        for i in range(N_STATES):
+            for q in range(n_sens):
+                stage_sens[i, q] = sens[i, q] + a * (h * kk[s, i, q] + k[i] * dh[q])
         c = command[1] if s < 2 else command[2]
-        _derivative(stage, c, model, params, x, mono, k[s + 1])
-        if n_sens:
-            _tangent(stage, c, model, params, work, stage_sens, kk[s + 1])
-    for i in range(n):
-        total = k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i]
-        for p in range(n_sens):
-            sens[i, p] += (
-                h / 6.0 * (kk[0, i, p] + 2.0 * kk[1, i, p] + 2.0 * kk[2, i, p] + kk[3, i, p])
-                + total / 6.0 * dh[p]
+        _tangent(stages[s + 1], c, nodes, terms, p, work, stage_sens, kk[s + 1])
+    for i in range(N_STATES):
+        total = rates[0][i] + 2.0 * rates[1][i] + 2.0 * rates[2][i] + rates[3][i]
+        for q in range(n_sens):
+            sens[i, q] += (
+                h / 6.0 * (kk[0, i, q] + 2.0 * kk[1, i, q] + 2.0 * kk[2, i, q] + kk[3, i, q])
+                + total / 6.0 * dh[q]
             )
-        state[i] += h / 6.0 * total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _work(n_nodes, n_sens):
-    """Scratch of :func:`_rk4_step`: stage rates (4, 7), stage state (7,), primed variables
-    (4,), monomials (n_nodes,) and their gradients (n_nodes, 4), force gradient (3, 4), stage
-    tangents (4, 7, P), stage sensitivities (7, P)."""
+    """Scratch of :func:`_rk4_sensitivities`: monomial gradients (n_nodes, 4), force gradient
+    (3, 4), stage tangents (4, 7, P), stage sensitivities (7, P)."""
     return (
-        np.empty((4, N_STATES)),
-        np.empty(N_STATES),
-        np.empty(4),
-        np.empty(n_nodes),
         np.empty((n_nodes, 4)),
         np.empty((3, 4)),
         np.empty((4, N_STATES, n_sens)),
@@ -342,7 +406,7 @@ def _work(n_nodes, n_sens):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _hermite(s, psi0, r0, psi1, r1, h):
     """Cubic Hermite heading (rad) at fraction s of a step h (s) and its weights."""
     s2, s3 = s * s, s * s * s
@@ -350,7 +414,7 @@ def _hermite(s, psi0, r0, psi1, r1, h):
     return w00 * psi0 + w10 * h * r0 + w01 * psi1 + w11 * h * r1, (w00, w10, w01, w11)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _crossing_fraction(
     psi0: float, r0: float, psi1: float, r1: float, h: float, target: float, sign: float
 ) -> float:
@@ -368,7 +432,7 @@ def _crossing_fraction(
     return high
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _crossing_tangent(s, start, start_sens, end, end_sens, h, dh, dtarget, out):
     """d(fraction)/d(columns) into ``out`` (P,), by implicit differentiation of
     ``hermite(s; psi, r at the step's start and end, h) = target``."""
@@ -392,7 +456,7 @@ def _crossing_tangent(s, start, start_sens, end, end_sens, h, dh, dtarget, out):
         out[p] = (dtarget[p] - moved) / slope
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_one(
     initial,
     coef,
@@ -423,17 +487,16 @@ def integrate_one(
     RK4 step at their exact times, so results do not depend on where the steps fall.
     """
     n_out, n_sens = out.shape[0], sens_out.shape[2]
-    state = initial.copy()
-    saved = np.empty_like(state)
+    y = (initial[0], initial[1], initial[2], initial[3], initial[4], initial[5], initial[6])
     sens = np.zeros((N_STATES, n_sens))
     for i in range(N_STATES if n_sens else 0):
         sens[i, n_sens - N_STATES + i] = 1.0
     saved_sens = np.empty_like(sens)
     start_time_sens, step_sens = np.zeros(n_sens), np.zeros(n_sens)
     target_sens, fraction_sens = np.zeros(n_sens), np.zeros(n_sens)
-    model = _model(coef, powers, equation)
-    work = _work(model[0].shape[0], n_sens)
-    command = np.zeros(3)
+    nodes, term_node = _model(coef, powers, equation)
+    terms, par = (term_node, equation), _parameters(params)
+    work = _work(nodes.shape[0], n_sens)
     j = -1  # schedule segment: last knot at or before the current time
     zz_started, zz_command, zz_sign, zz_target = False, 0.0, zz_direction, 0.0
     total_steps = (n_out - 1) * stride
@@ -444,58 +507,58 @@ def integrate_one(
             j = _last_knot_at(t, j, knot_time, n_knots)
             if kind == ZIGZAG and not zz_started and t >= execute_time - _TIME_TOLERANCE:
                 zz_started, zz_command = True, zz_rudder
-                zz_target = _zigzag_target(
-                    state, sens, zz_reference, zz_sign, zz_heading, target_sens
-                )
+                zz_target = _zigzag_target(y, sens, zz_reference, zz_sign, zz_heading, target_sens)
             row = out[step // stride]
-            row[0], row[1], row[2] = state[3], state[4], state[5]
-            row[3], row[4], row[5] = params[1] + state[0], state[1], state[2]
-            row[6] = state[6]
+            row[0], row[1], row[2] = y[3], y[4], y[5]
+            row[3], row[4], row[5] = params[1] + y[0], y[1], y[2]
+            row[6] = y[6]
             row[7] = (
                 zz_command
                 if kind == ZIGZAG
                 else _segment_command(t, j, knot_time, knot_value, n_knots, interpolation)
             )
-            sens_out[step // stride] = sens
+            if n_sens:
+                sens_out[step // stride] = sens
         if step == total_steps:
             break
         t_end = (step + 1) * h
         t_a = t
-        start_time_sens[:] = 0.0  # d t_a / d columns: non-zero after a reversal in this step
+        for p in range(n_sens):  # d t_a / d columns: non-zero after a reversal in this step
+            start_time_sens[p] = 0.0
         while t_a < t_end - _TIME_TOLERANCE:
             j = _last_knot_at(t_a, j, knot_time, n_knots)
             if kind == ZIGZAG and not zz_started and t_a >= execute_time - _TIME_TOLERANCE:
                 zz_started, zz_command = True, zz_rudder
-                zz_target = _zigzag_target(
-                    state, sens, zz_reference, zz_sign, zz_heading, target_sens
-                )
+                zz_target = _zigzag_target(y, sens, zz_reference, zz_sign, zz_heading, target_sens)
             t_b = t_end
             if j + 1 < n_knots and knot_time[j + 1] < t_b - _TIME_TOLERANCE:
                 t_b = knot_time[j + 1]
             if kind == ZIGZAG and not zz_started and execute_time < t_b - _TIME_TOLERANCE:
                 t_b = execute_time
-            if kind == ZIGZAG:
-                command[0] = command[1] = command[2] = zz_command
-            else:
-                command[0] = _segment_command(t_a, j, knot_time, knot_value, n_knots, interpolation)
-                command[1] = _segment_command(
-                    0.5 * (t_a + t_b), j, knot_time, knot_value, n_knots, interpolation
-                )
-                command[2] = _segment_command(t_b, j, knot_time, knot_value, n_knots, interpolation)
-            saved[:] = state
-            saved_sens[:] = sens
+            command = (
+                (zz_command, zz_command, zz_command)
+                if kind == ZIGZAG
+                else _segment_commands(t_a, t_b, j, knot_time, knot_value, n_knots, interpolation)
+            )
+            saved = y
+            if n_sens:
+                saved_sens[:] = sens
             for p in range(n_sens):  # t_b is fixed
                 step_sens[p] = -start_time_sens[p]
-            _rk4_step(state, sens, t_b - t_a, step_sens, command, model, params, work)
-            if zz_started and zz_sign * (state[5] - zz_target) >= 0.0:
+            y = _rk4_states(saved, t_b - t_a, command, nodes, par)[0]
+            if n_sens:
+                _rk4_sensitivities(
+                    saved, sens, t_b - t_a, step_sens, command, nodes, terms, par, work
+                )
+            if zz_started and zz_sign * (y[5] - zz_target) >= 0.0:
                 fraction = _crossing_fraction(
-                    saved[5], saved[2], state[5], state[2], t_b - t_a, zz_target, zz_sign
+                    saved[5], saved[2], y[5], y[2], t_b - t_a, zz_target, zz_sign
                 )
                 _crossing_tangent(
                     fraction,
                     saved,
                     saved_sens,
-                    state,
+                    y,
                     sens,
                     t_b - t_a,
                     step_sens,
@@ -505,18 +568,24 @@ def integrate_one(
                 for p in range(n_sens):  # the shortened step (t_b - t_a) fraction
                     step_sens[p] = fraction * step_sens[p] + (t_b - t_a) * fraction_sens[p]
                 t_b = t_a + fraction * (t_b - t_a)
-                state[:] = saved
-                sens[:] = saved_sens
-                _rk4_step(state, sens, t_b - t_a, step_sens, command, model, params, work)
-                start_time_sens += step_sens
+                if n_sens:
+                    sens[:] = saved_sens
+                y = _rk4_states(saved, t_b - t_a, command, nodes, par)[0]
+                if n_sens:
+                    _rk4_sensitivities(
+                        saved, sens, t_b - t_a, step_sens, command, nodes, terms, par, work
+                    )
+                for p in range(n_sens):
+                    start_time_sens[p] += step_sens[p]
                 zz_command, zz_sign = -zz_command, -zz_sign
                 zz_target += 2.0 * zz_sign * zz_heading
             else:
-                start_time_sens[:] = 0.0
+                for p in range(n_sens):
+                    start_time_sens[p] = 0.0
             t_a = t_b
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _zigzag_target(state, sens, reference, sign, heading, target_sens):
     """Heading (rad) that reverses the first zig-zag execute; its derivative into target_sens."""
     if math.isnan(reference):
@@ -526,7 +595,7 @@ def _zigzag_target(state, sens, reference, sign, heading, target_sens):
     return reference + sign * heading
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def integrate_batch(
     initial,
     coef,
