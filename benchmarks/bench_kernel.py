@@ -1,74 +1,82 @@
-"""Benchmark: the table-driven kernel against the generated-polynomial kernel it replaced,
-and one trial with and without the parallel batch loop.
+"""Benchmark: shipid's simulation kernel against a minimal scalar numba RK4 of the same model.
 
-Run on demand:  PYTHONPATH=src .venv/bin/python benchmarks/bench_kernel.py
+Run on demand:  PYTHONPATH=src .venv/bin/python benchmarks/bench_kernel.py [--repeat 30]
 
-Both kernels integrate the same manoeuvres (Mariner, 300 s at 2 Hz, step 0.05 s) from the same
-encoded inputs, interleaved in one process so that machine load affects both alike; times are
-medians.  ``_kernel_before.py`` is the old kernel kept verbatim for this comparison.  The last
-row times one zig-zag through ``integrate_batch`` (prange over a batch of one) against
-``integrate_one`` called directly, as :func:`shipid.simulate.simulate` now does.
+The Mariner, 300 s at 2 Hz, step 0.05 s; every row times its callables interleaved in one
+process (machine load affects them alike) and gives medians.
+
+* minimal vs shipid, per manoeuvre: ``_kernel_minimal.py`` (the 40-term polynomial written
+  out, scalars, fixed step, the zig-zag reversed after the step that passes the target)
+  against :func:`shipid.dynamics.integrate_one` (any term table, exact rudder-order and
+  reversal times); the last column is their largest heading difference (the zig-zag's is the
+  reversal handling, not rounding).
+* a batch of 8 zig-zags through one :func:`shipid.simulate.simulate` call (the trials spread
+  over numba's threads, ``NUMBA_NUM_THREADS``) against 8 calls of one trial each (the
+  calling thread: no parallel loop, no thread pool).
+* the forward-sensitivity pass (47 columns, :func:`shipid.simulate.simulate_sensitivities`)
+  against a plain simulation of the same trial, both through :mod:`shipid.simulate`.
+
+The cold compile time is in ``bench_compile.py``.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import statistics
 import time
 
 import numpy as np
 
-import _kernel_before as before  # this folder is on the path of a script run
-from shipid import Turning, ZigZag, load_ship
-from shipid.dynamics import integrate_batch, integrate_one, ship_parameters
-from shipid.simulate import _encode
-from shipid.terms import COEFFICIENT_NAMES, TERMS, kernel_tables
+import _kernel_minimal as minimal  # this folder is on the path of a script run
+from shipid import Turning, ZigZag, load_ship, simulate
+from shipid.dynamics import integrate_one, ship_parameters
+from shipid.simulate import _encode, simulate_sensitivities
 
 DURATION, RATE, STEP = 300.0, 2.0, 0.05
+_FIELDS = (
+    "kind",
+    "execute_time",
+    "zigzag_rudder",
+    "zigzag_direction",
+    "zigzag_heading",
+    "zigzag_reference",
+    "knot_time",
+    "knot_value",
+    "n_knots",
+    "interpolation",
+)
 
 
-def runners(ship, manoeuvres, sets):
-    """Callables running the batch with the old and the new kernel, and their outputs."""
-    size = len(manoeuvres)
-    enc = _encode(manoeuvres, np.sign(sets[:, COEFFICIENT_NAMES.index("Nd")]))
+def kernels(ship, manoeuvre):
+    """Callables running the manoeuvre with the minimal kernel and shipid's, and their outputs
+    (n_samples, 8)."""
+    coef, params = ship.coefficient_vector(), ship_parameters(ship)
+    sign = float(np.sign(coef[ship.model.coefficient_names.index("Nd")]))
+    enc = _encode([manoeuvre], np.array([sign]))
+    one = [getattr(enc, name)[0] for name in _FIELDS]
     n_samples = math.floor(DURATION * RATE - 1e-9) + 1
     stride = round(1 / RATE / STEP)
-    initial = np.zeros((size, 7))
-    args = (
-        enc.kind,
-        enc.execute_time,
-        enc.zigzag_rudder,
-        enc.zigzag_direction,
-        enc.zigzag_heading,
-        enc.zigzag_reference,
-        enc.knot_time,
-        enc.knot_value,
-        enc.n_knots,
-        enc.interpolation,
-        1 / RATE / stride,
-        stride,
-    )
-    params = ship_parameters(ship)
-    old_out, new_out = np.empty((size, n_samples, 8)), np.empty((size, n_samples, 8))
-    no_sens = np.empty((size, n_samples, 7, 0))
-    tables = kernel_tables(TERMS)
+    outs = np.empty((2, n_samples, 8))
+    no_sens = np.empty((n_samples, 7, 0))
+    tables = ship.model.kernel_tables()
+    zigzag = isinstance(manoeuvre, ZigZag)
+    rudder = enc.zigzag_rudder[0] if zigzag else enc.knot_value[0, 0]
+    heading = manoeuvre.heading if zigzag else 0.0
 
-    def old():
-        before.integrate_batch(initial, sets, params[:10], *args, old_out)
-
-    def new():
-        integrate_batch(initial, sets, *tables, params, *args, new_out, no_sens)
+    def plain():
+        minimal.simulate(coef, params, rudder, heading, STEP, stride, outs[0])
 
     def direct():
-        one = [a[0] for a in args[:10]]
-        integrate_one(
-            initial[0], sets[0], *tables, params, *one, *args[10:], new_out[0], no_sens[0]
-        )
+        integrate_one(np.zeros(7), coef, *tables, params, *one, STEP, stride, outs[1], no_sens)
 
-    return old, new, direct, old_out, new_out
+    return plain, direct, outs
 
 
 def median_times(functions, repeat):
+    """Median wall time (s) of each callable, called in turn ``repeat`` times."""
+    for function in functions:
+        function()  # compile or load from numba's cache
     times = [[] for _ in functions]
     for _ in range(repeat):
         for i, function in enumerate(functions):
@@ -79,34 +87,47 @@ def median_times(functions, repeat):
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=30, help="timed calls of each callable")
+    repeat = parser.parse_args().repeat
     ship = load_ship("mariner")
-    coef = ship.coefficient_vector()
     cases = {
-        "one 35 deg turn": [Turning(math.radians(35), "starboard")],
-        "one 20/20 zig-zag": [ZigZag(math.radians(20), math.radians(20))],
-        "batch of 200 zig-zags": [
-            ZigZag(math.radians(a), math.radians(a)) for a in np.linspace(5, 35, 200)
-        ],
+        "35 deg turn": Turning(math.radians(35), "starboard"),
+        "20/20 zig-zag": ZigZag(math.radians(20), math.radians(20)),
     }
-    print("| case | generated polynomial | term tables | ratio | max state difference |")
+    print("| manoeuvre | minimal scalar RK4 | shipid kernel | ratio | max heading difference |")
     print("|---|---|---|---|---|")
-    for name, manoeuvres in cases.items():
-        sets = np.array(np.broadcast_to(coef, (len(manoeuvres), len(coef))))
-        old, new, direct, old_out, new_out = runners(ship, manoeuvres, sets)
-        old(), new()  # compile
-        t_old, t_new = median_times([old, new], 30 if len(manoeuvres) == 1 else 5)
-        gap = np.max(np.abs(old_out - new_out))
-        per = f" ({len(manoeuvres)} trials)" if len(manoeuvres) > 1 else ""
+    for name, manoeuvre in cases.items():
+        plain, direct, outs = kernels(ship, manoeuvre)
+        t_plain, t_direct = median_times([plain, direct], repeat)
+        gap = math.degrees(np.max(np.abs(outs[0, :, 2] - outs[1, :, 2])))
         print(
-            f"| {name}{per} | {t_old * 1e3:.2f} ms | {t_new * 1e3:.2f} ms | "
-            f"{t_new / t_old:.2f} | {gap:.1e} |"
+            f"| {name} | {t_plain * 1e3:.2f} ms | {t_direct * 1e3:.2f} ms | "
+            f"{t_direct / t_plain:.2f} | {gap:.1e} deg |"
         )
-        if len(manoeuvres) == 1 and isinstance(manoeuvres[0], ZigZag):
-            direct()
-            t_batch, t_direct = median_times([new, direct], 30)
+    zigzags = [ZigZag(math.radians(a), math.radians(a)) for a in np.linspace(10, 30, 8)]
+    t_serial, t_batch = median_times(
+        [
+            lambda: [simulate(ship, z, duration=DURATION, max_step=STEP) for z in zigzags],
+            lambda: simulate(ship, zigzags, duration=DURATION, max_step=STEP),
+        ],
+        max(3, repeat // 3),
+    )
     print(
-        f"\none 20/20 zig-zag, table kernel: batch loop of one {t_batch * 1e3:.2f} ms, "
-        f"direct {t_direct * 1e3:.2f} ms (ratio {t_direct / t_batch:.2f})"
+        f"\n8 zig-zags through shipid.simulate: one at a time {t_serial * 1e3:.1f} ms, one batch "
+        f"{t_batch * 1e3:.1f} ms (speed-up {t_serial / t_batch:.2f})"
+    )
+    manoeuvres = list(cases.values())
+    t_sim, t_sens = median_times(
+        [
+            lambda: simulate(ship, manoeuvres[1], duration=DURATION, max_step=STEP),
+            lambda: simulate_sensitivities(ship, manoeuvres[1:], duration=DURATION),
+        ],
+        max(3, repeat // 3),
+    )
+    print(
+        f"\n20/20 zig-zag through shipid.simulate: plain {t_sim * 1e3:.1f} ms, with "
+        f"sensitivities to 47 columns {t_sens * 1e3:.1f} ms (ratio {t_sens / t_sim:.1f})"
     )
 
 

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy.typing import NDArray
 
 from shipid.model import SPEED_SCALINGS
@@ -456,7 +456,7 @@ def _crossing_tangent(s, start, start_sens, end, end_sens, h, dh, dtarget, out):
         out[p] = (dtarget[p] - moved) / slope
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def integrate_one(
     initial,
     coef,
@@ -593,50 +593,3 @@ def _zigzag_target(state, sens, reference, sign, heading, target_sens):
         return state[5] + sign * heading
     target_sens[:] = 0.0
     return reference + sign * heading
-
-
-@njit(cache=True, parallel=True, error_model="numpy")
-def integrate_batch(
-    initial,
-    coef,
-    powers,
-    equation,
-    params,
-    kind,
-    execute_time,
-    zz_rudder,
-    zz_direction,
-    zz_heading,
-    zz_reference,
-    knot_time,
-    knot_value,
-    n_knots,
-    interpolation,
-    h,
-    stride,
-    out,
-    sens_out,
-):
-    """:func:`integrate_one` over a batch (leading axis of every per-trial argument)."""
-    for b in prange(out.shape[0]):
-        integrate_one(
-            initial[b],
-            coef[b],
-            powers,
-            equation,
-            params,
-            kind[b],
-            execute_time[b],
-            zz_rudder[b],
-            zz_direction[b],
-            zz_heading[b],
-            zz_reference[b],
-            knot_time[b],
-            knot_value[b],
-            n_knots[b],
-            interpolation[b],
-            h,
-            stride,
-            out[b],
-            sens_out[b],
-        )

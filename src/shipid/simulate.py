@@ -4,16 +4,19 @@ Integration is classical fourth-order Runge-Kutta at a fixed step no larger than
 ``max_step`` (default 0.05 s), chosen so that every output sample falls on a step; the output
 is the state at the samples ``t = k / rate`` for ``0 <= t < duration``.  Rudder orders and
 zig-zag reversals split the step at their exact times (the reversal found on the cubic Hermite
-heading curve of the step), so results do not depend on where the steps fall.  The compiled
-kernel (:mod:`shipid.dynamics`) runs a batch of (coefficient set, manoeuvre) pairs in parallel.
+heading curve of the step), so results do not depend on where the steps fall.  A batch of
+(coefficient set, manoeuvre) pairs runs on threads, one compiled kernel call per trial
+(:func:`shipid.dynamics.integrate_one`, which releases the GIL).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -23,7 +26,6 @@ from shipid.dynamics import (
     N_STATES,
     SCHEDULE,
     ZIGZAG,
-    integrate_batch,
     integrate_one,
     ship_parameters,
 )
@@ -297,30 +299,45 @@ def _simulate_batch(
     out = np.empty((size, n_samples, _N_OUTPUT))
     sens = np.empty((size, n_samples, N_STATES, n_columns))
     initial = np.array(np.broadcast_to(starts, (size, N_STATES)), order="C")
-    # one trial skips the parallel loop, whose idle worker only costs time
-    kernel, pick = (integrate_one, 0) if size == 1 else (integrate_batch, slice(None))
-    kernel(
-        initial[pick],
-        sets[pick],
-        *ship.model.kernel_tables(),
-        ship_parameters(ship),
-        enc.kind[pick],
-        enc.execute_time[pick],
-        enc.zigzag_rudder[pick],
-        enc.zigzag_direction[pick],
-        enc.zigzag_heading[pick],
-        enc.zigzag_reference[pick],
-        enc.knot_time[pick],
-        enc.knot_value[pick],
-        enc.n_knots[pick],
-        enc.interpolation[pick],
-        interval / stride,
-        stride,
-        out[pick],
-        sens[pick],
-    )
+    tables, params = ship.model.kernel_tables(), ship_parameters(ship)
+
+    def run(b: int) -> None:
+        integrate_one(
+            initial[b],
+            sets[b],
+            *tables,
+            params,
+            enc.kind[b],
+            enc.execute_time[b],
+            enc.zigzag_rudder[b],
+            enc.zigzag_direction[b],
+            enc.zigzag_heading[b],
+            enc.zigzag_reference[b],
+            enc.knot_time[b],
+            enc.knot_value[b],
+            enc.n_knots[b],
+            enc.interpolation[b],
+            interval / stride,
+            stride,
+            out[b],
+            sens[b],
+        )
+
+    _run_batch(run, size)
     time = np.linspace(0.0, (n_samples - 1) * interval, n_samples)
     return [_to_trial(time, out[b], manoeuvres[b].label) for b in range(size)], sens
+
+
+def _run_batch(run: Callable[[int], None], size: int) -> None:
+    """``run(b)`` for every trial b < size: in the calling thread for one, else spread over
+    numba's thread count (``NUMBA_NUM_THREADS``); the kernel releases the GIL."""
+    workers = min(size, numba.config.NUMBA_NUM_THREADS)
+    if workers == 1:
+        for b in range(size):
+            run(b)
+        return
+    with ThreadPoolExecutor(workers) as pool:
+        list(pool.map(run, range(size)))
 
 
 def _to_trial(time: NDArray[np.float64], samples: NDArray[np.float64], name: str) -> Trial:
