@@ -7,6 +7,8 @@ a new temporary folder), what every fresh install pays once (``python -m shipid.
 and CI pays on every run: one simulation (the single-trial kernel), a sensitivity pass, a
 batch of two (the parallel kernel) and the kalman smoother (``build_problem``).  With
 ``--baseline SRC`` (e.g. the main checkout's ``src``) that tree is timed first in the same run.
+Times are the process's CPU time (numba compiles in one thread, so this is the wall time of an
+idle machine and varies less with the load of a shared one).
 """
 
 from __future__ import annotations
@@ -21,17 +23,17 @@ from pathlib import Path
 
 STAGES = """
 import json, math, time
-start = time.perf_counter()
+start = time.process_time()
 from shipid.identification.regression import build_problem
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate, simulate_sensitivities
 ship, zigzag = load_ship("mariner"), ZigZag(math.radians(20), math.radians(20))
-times = {"import": time.perf_counter() - start}
+times = {"import": time.process_time() - start}
 def stage(name, run):
-    started = time.perf_counter()
+    started = time.process_time()
     run()
-    times[name] = time.perf_counter() - started
+    times[name] = time.process_time() - started
 stage("one trial", lambda: simulate(ship, zigzag, duration=60.0))
 stage("sensitivities", lambda: simulate_sensitivities(ship, [zigzag], duration=60.0))
 stage("batch", lambda: simulate(ship, [zigzag, Turning(math.radians(35))], duration=60.0))
@@ -60,7 +62,7 @@ def main() -> None:
     for name, src in trees.items():
         times = cold_stages(src)
         stages = ", ".join(f"{stage} {seconds:.1f} s" for stage, seconds in times.items())
-        print(f"{name}: cold total {sum(times.values()):.1f} s ({stages})")
+        print(f"{name}: cold total {sum(times.values()):.1f} s CPU ({stages})")
 
 
 if __name__ == "__main__":

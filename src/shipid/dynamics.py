@@ -368,21 +368,21 @@ def _rk4_states(y, h, command, nodes, p):
 
 
 @njit(cache=True, error_model="numpy")
-def _rk4_sensitivities(y, sens, h, dh, command, nodes, terms, p, work):
-    """Advance the sensitivities ``sens`` (7, P) in place through the RK4 step of h (s) from
-    the state ``y`` (7-tuple); ``dh`` (P,) is the derivative of h with respect to the columns
-    (non-zero after a zig-zag reversal), ``terms`` (term_node, equation), ``work`` from
-    :func:`_work`."""
+def _rk4_sensitivities(stages, rates, sens, h, dh, command, nodes, terms, p, work):
+    """Advance the sensitivities ``sens`` (7, P) in place through the RK4 step of h (s) whose
+    stage states and rates :func:`_rk4_states` returned; ``dh`` (P,) is the derivative of h
+    with respect to the columns (non-zero after a zig-zag reversal), ``terms`` (term_node,
+    equation), ``work`` from :func:`_work`."""
     kk, stage_sens = work[2], work[3]
-    stages, rates = _rk4_states(y, h, command, nodes, p)[1:]
     n_sens = sens.shape[1]
     _tangent(stages[0], command[0], nodes, terms, p, work, sens, kk[0])
     for s in range(3):
         a = 0.5 if s < 2 else 1.0
         k = rates[s]
         for i in range(N_STATES):
+            k_i = k[i]  # a tuple indexed once, not per column
             for q in range(n_sens):
-                stage_sens[i, q] = sens[i, q] + a * (h * kk[s, i, q] + k[i] * dh[q])
+                stage_sens[i, q] = sens[i, q] + a * (h * kk[s, i, q] + k_i * dh[q])
         c = command[1] if s < 2 else command[2]
         _tangent(stages[s + 1], c, nodes, terms, p, work, stage_sens, kk[s + 1])
     for i in range(N_STATES):
@@ -545,10 +545,10 @@ def integrate_one(
                 saved_sens[:] = sens
             for p in range(n_sens):  # t_b is fixed
                 step_sens[p] = -start_time_sens[p]
-            y = _rk4_states(saved, t_b - t_a, command, nodes, par)[0]
+            y, stages, rates = _rk4_states(saved, t_b - t_a, command, nodes, par)
             if n_sens:
                 _rk4_sensitivities(
-                    saved, sens, t_b - t_a, step_sens, command, nodes, terms, par, work
+                    stages, rates, sens, t_b - t_a, step_sens, command, nodes, terms, par, work
                 )
             if zz_started and zz_sign * (y[5] - zz_target) >= 0.0:
                 fraction = _crossing_fraction(
@@ -570,10 +570,10 @@ def integrate_one(
                 t_b = t_a + fraction * (t_b - t_a)
                 if n_sens:
                     sens[:] = saved_sens
-                y = _rk4_states(saved, t_b - t_a, command, nodes, par)[0]
+                y, stages, rates = _rk4_states(saved, t_b - t_a, command, nodes, par)
                 if n_sens:
                     _rk4_sensitivities(
-                        saved, sens, t_b - t_a, step_sens, command, nodes, terms, par, work
+                        stages, rates, sens, t_b - t_a, step_sens, command, nodes, terms, par, work
                     )
                 for p in range(n_sens):
                     start_time_sens[p] += step_sens[p]

@@ -330,8 +330,8 @@ def _simulate_batch(
 
 def _run_batch(run: Callable[[int], None], size: int) -> None:
     """``run(b)`` for every trial b < size: in the calling thread for one, else spread over
-    numba's thread count (``NUMBA_NUM_THREADS``); the kernel releases the GIL."""
-    workers = min(size, numba.config.NUMBA_NUM_THREADS)
+    numba's thread count (:func:`numba.get_num_threads`); the kernel releases the GIL."""
+    workers = min(size, numba.get_num_threads())
     if workers == 1:
         for b in range(size):
             run(b)
