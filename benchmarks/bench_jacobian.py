@@ -18,12 +18,10 @@ import argparse
 import numpy as np
 
 from bench_simulate import median_time  # this folder is on the path of a script run
-from shipid.identification.refine import (
-    _N_FREE_STATES,
-    _STATE_OF_CHANNEL,
-    OutputErrorProblem,
-    _Objective,
-)
+from shipid.identification.output_error import OutputErrorProblem, OutputErrorSettings
+from shipid.identification.output_error.fit import _Objective
+from shipid.identification.output_error.problem import N_FREE_STATES as _N_FREE_STATES
+from shipid.identification.output_error.problem import STATE_OF_CHANNEL as _STATE_OF_CHANNEL
 from shipid.manoeuvres import paper_training_set
 from shipid.ship import load_ship
 from shipid.simulate import simulate
@@ -79,7 +77,7 @@ def main() -> None:
     ship = load_ship("mariner")
     trials = simulate(ship, paper_training_set(), duration=args.duration, rate=2)
     assert isinstance(trials, list)
-    problem = OutputErrorProblem(trials, ship, segment=60.0)
+    problem = OutputErrorProblem(trials, ship, OutputErrorSettings(segment=60.0))
     start = ship.coefficient_vector()
     objective = _Objective(problem, start, np.eye(len(start)))
     theta = np.concatenate([start, problem.measured_states().ravel()])

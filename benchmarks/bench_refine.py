@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from shipid.identification import IdentifiedCoefficients, identify
-from shipid.identification.refine import refine
+from shipid.identification.output_error import OutputErrorSettings, refine
 from shipid.manoeuvres import paper_training_set
 from shipid.noise import parse_noise
 from shipid.ship import load_ship
@@ -37,6 +37,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--derivative", default="central4")
     parser.add_argument("--segment", type=float, default=60.0)
+    parser.add_argument("--covariance", default="ml", help="ml (default) or fixed")
     args = parser.parse_args()
     ship = load_ship("mariner")
     trials = simulate(ship, paper_training_set(), duration=300, rate=2)
@@ -51,7 +52,8 @@ def main() -> None:
     start = regress(trials)
     simulate(ship, paper_training_set()[0], duration=10)  # compile outside the timing
     began = time.perf_counter()
-    refinement = refine(start, trials, ship, regress=regress, segment=args.segment)
+    settings = OutputErrorSettings(segment=args.segment, covariance=args.covariance)
+    refinement = refine(start, trials, ship, regress=regress, settings=settings)
     seconds = time.perf_counter() - began
     truth = ship.coefficient_vector()
     before = relative_errors(start, truth)

@@ -7,22 +7,23 @@ import numpy as np
 import pytest
 
 from shipid.errors import InputError
-from shipid.identification import IdentifiedCoefficients, Structured
-from shipid.identification.refine import (
-    CHANNELS,
+from shipid.identification import (
+    IdentifiedCoefficients,
     OutputErrorProblem,
-    estimate_noise,
+    OutputErrorSettings,
+    Structured,
     fit_output_error,
-    make_segments,
     refine,
 )
+from shipid.identification.output_error.shooting import make_segments
 from shipid.manoeuvres import Turning, ZigZag
-from shipid.noise import parse_noise
+from shipid.noise import MOTION
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
 
 rad = math.radians
+Settings = OutputErrorSettings
 SHORT = [ZigZag(rad(20), rad(20)), ZigZag(rad(10), rad(10), first="port"), Turning(rad(35))]
 
 
@@ -51,7 +52,7 @@ def perturbed(ship, size=0.01, seed=0):
 
 def test_refinement_recovers_the_truth_from_a_perturbed_start(mariner):
     start = coefficients(mariner, perturbed(mariner))
-    refinement = refine(start, list(short_trials()), mariner, segment=60)
+    refinement = refine(start, list(short_trials()), mariner, settings=Settings(segment=60))
     assert refinement.accepted, refinement.message
     assert "kept" in refinement.message
     refined = refinement.result.vector()
@@ -67,7 +68,7 @@ def test_refinement_rejected_when_it_predicts_left_out_trials_worse(mariner):
     other = short_trials(Nd=1.3 * mariner.coefficients["Nd"])
     trials = [*short_trials()[:2], other[2]]
     start = coefficients(mariner, mariner.coefficient_vector(), method="truth")
-    refinement = refine(start, trials, mariner, segment=60, max_evaluations=6)
+    refinement = refine(start, trials, mariner, settings=Settings(segment=60, max_evaluations=6))
     assert not refinement.accepted
     assert "rejected" in refinement.message
     np.testing.assert_array_equal(refinement.result.vector(), start.vector())
@@ -79,25 +80,17 @@ def test_divergence_names_trial_and_coefficients(mariner):
     vector = mariner.coefficient_vector().copy()
     vector[COEFFICIENT_NAMES.index("Xu")] = 5.0  # surge speed grows without bound
     with pytest.raises(InputError, match=r"zigzag_20_20_starboard.*Xu") as caught:
-        refine(coefficients(mariner, vector), list(short_trials()[:2]), mariner, segment=60)
+        refine(coefficients(mariner, vector), list(short_trials()[:2]), mariner)
     assert "diverged" in str(caught.value) or "blew up" in str(caught.value)
 
 
 def test_same_inputs_same_output_bit_for_bit(mariner):
-    problem = OutputErrorProblem(list(short_trials()[:2]), mariner, 60.0)
-    first = fit_output_error(perturbed(mariner, seed=1), problem, max_evaluations=4)
-    second = fit_output_error(perturbed(mariner, seed=1), problem, max_evaluations=4)
+    problem = OutputErrorProblem(list(short_trials()[:2]), mariner, Settings(max_evaluations=4))
+    first = fit_output_error(perturbed(mariner, seed=1), problem)
+    second = fit_output_error(perturbed(mariner, seed=1), problem)
     np.testing.assert_array_equal(first.coefficients, second.coefficients)
     np.testing.assert_array_equal(first.jacobian, second.jacobian)
     np.testing.assert_array_equal(first.residuals, second.residuals)
-
-
-def test_noise_estimate_matches_the_added_noise(mariner):
-    trial = short_trials()[0]
-    model = parse_noise("relative:0.01")
-    estimated = estimate_noise(model.apply(trial, seed=5))
-    for channel, sigma in model.white_sigma(trial).items():
-        assert estimated[channel] == pytest.approx(sigma, rel=0.25), channel
 
 
 def test_segments_cover_the_trial_and_restart_the_rudder(mariner):
@@ -118,21 +111,25 @@ def test_segments_cover_the_trial_and_restart_the_rudder(mariner):
             ),
             "at least two trials",
         ),
-        (lambda ship, trials: OutputErrorProblem(trials, ship, -1.0), "segment length"),
-        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, {"q": 1.0}), "unknown"),
-        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, {"x": -1.0}), "positive"),
-        (lambda ship, trials: OutputErrorProblem(trials, ship, 60.0, continuity=0.0), "continuity"),
+        (lambda ship, trials: Settings(segment=-1.0), "segment"),
+        (lambda ship, trials: make_segments(trials[0], 0, ship, -1.0), "segment length"),
+        (lambda ship, trials: Settings(noise={"q": 1.0}), "unknown"),
+        (lambda ship, trials: Settings(noise={"x": -1.0}), "positive"),
+        (lambda ship, trials: Settings(continuity=0.0), "continuity"),
+        (lambda ship, trials: Settings(max_evaluations=0), "max_evaluations"),
+        (lambda ship, trials: Settings(ml_iterations=True), "ml_iterations"),
+        (lambda ship, trials: Settings(covariance="full"), "covariance"),
+        (lambda ship, trials: Settings(time_budget=-1.0), "time_budget"),
+        (lambda ship, trials: Settings(max_step=float("nan")), "max_step"),
         (
             lambda ship, trials: OutputErrorProblem(
-                [trials[0], simulate(ship, SHORT[0], duration=60, rate=4)], ship, 60.0
+                [trials[0], simulate(ship, SHORT[0], duration=60, rate=4)], ship
             ),
             "sample intervals",
         ),
         (
             lambda ship, trials: fit_output_error(
-                ship.coefficient_vector(),
-                OutputErrorProblem(trials, ship, 60.0),
-                basis=np.eye(39),
+                ship.coefficient_vector(), OutputErrorProblem(trials, ship), basis=np.eye(39)
             ),
             "basis must have shape",
         ),
@@ -149,8 +146,8 @@ def test_a_structured_basis_keeps_the_ties_and_reaches_the_truth(mariner):
     free = np.linalg.lstsq(basis, mariner.coefficient_vector(), rcond=None)[0]
     rng = np.random.default_rng(3)
     start = basis @ (free * (1 + 0.01 * rng.standard_normal(len(free))))
-    problem = OutputErrorProblem(list(short_trials()), mariner, 60.0)
-    fit = fit_output_error(start, problem, basis=basis, max_evaluations=20)
+    problem = OutputErrorProblem(list(short_trials()), mariner, Settings(max_evaluations=20))
+    fit = fit_output_error(start, problem, basis=basis)
     values = dict(zip(COEFFICIENT_NAMES, fit.coefficients, strict=True))
     for tie in structured.ties:
         assert values[tie.name] == pytest.approx(tie.factor * values[tie.other], rel=1e-12)
@@ -161,8 +158,8 @@ def test_a_structured_basis_keeps_the_ties_and_reaches_the_truth(mariner):
 
 def test_given_noise_levels_replace_the_estimate_of_their_channels_only(mariner):
     trial = simulate(mariner, SHORT[0], duration=60, rate=4)
-    estimated = OutputErrorProblem([trial], mariner, 60.0).sigma
-    given = OutputErrorProblem([trial], mariner, 60.0, {"x": 0.5}).sigma
-    column = list(CHANNELS).index("x")
+    estimated = OutputErrorProblem([trial], mariner).sigma
+    given = OutputErrorProblem([trial], mariner, Settings(noise={"x": 0.5})).sigma
+    column = list(MOTION).index("x")
     assert given[:, column] == pytest.approx(0.5)
     np.testing.assert_array_equal(np.delete(given, column, 1), np.delete(estimated, column, 1))

@@ -9,7 +9,6 @@ import pytest
 from identification_fixtures import mariner
 from shipid.errors import InputError
 from shipid.identification import KinematicSmoother, build_problem, derivative_estimator
-from shipid.identification.state_estimation import noise_sigma
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.noise import NoiseModel
 from shipid.simulate import simulate
@@ -71,13 +70,6 @@ def test_smoother_keeps_clean_data_clean():
     assert np.all(relative_rate_error("kalman", "turning", 0.0, 0) < 1e-3)
 
 
-def test_noise_sigma_recovers_white_noise_on_a_smooth_signal():
-    t = np.arange(0, 300, 0.5)
-    smooth = 50 * np.sin(t / 40)
-    noisy = smooth + np.random.default_rng(5).normal(0, 0.2, len(t))
-    assert noise_sigma(noisy) == pytest.approx(0.2, rel=0.1)
-
-
 def test_given_sigma_is_used_and_bad_settings_are_input_errors():
     noisy = NoiseModel(relative=0.01).apply(record("zigzag", 2.0), 3)
     signals = np.column_stack([getattr(noisy, c) for c in KinematicSmoother.channels])
@@ -87,12 +79,3 @@ def test_given_sigma_is_used_and_bad_settings_are_input_errors():
     for options in ({"sigma": {"w": 1.0}}, {"sigma": {"u": -1.0}}, {"trim": -1}):
         with pytest.raises(InputError):
             derivative_estimator("kalman", **options)
-
-
-def test_noise_of_a_quantised_record_is_its_rounding_not_zero():
-    # a track printed to 10 m (as MARIN's positions above 1000 m): most third differences are
-    # exactly zero, so their median is; the level must be that of the rounding (q / sqrt(12))
-    t = np.arange(4000) * 0.135
-    track = 8.0 * t + 50 * np.sin(t / 60)
-    level = noise_sigma(np.round(track, -1))
-    assert 0.3 * 10 / np.sqrt(12) < level < 2 * 10 / np.sqrt(12)

@@ -8,8 +8,13 @@ import numpy as np
 import pytest
 
 from shipid.errors import InputError
-from shipid.identification import IdentifiedCoefficients, Structured
-from shipid.identification.refine import OutputErrorProblem, fit_output_error
+from shipid.identification import (
+    IdentifiedCoefficients,
+    OutputErrorProblem,
+    OutputErrorSettings,
+    Structured,
+    fit_output_error,
+)
 from shipid.identification.uncertainty import (
     Uncertainty,
     attach,
@@ -39,8 +44,8 @@ def noisy_fit():
     sigma = {
         c: float(np.mean([NOISE.white_sigma(t)[c] for t in clean])) for c in "x y psi u v r".split()
     }
-    problem = OutputErrorProblem(trials, ship, 60.0, noise=sigma)
-    return trials, fit_output_error(ship.coefficient_vector(), problem, max_evaluations=8)
+    problem = OutputErrorProblem(trials, ship, OutputErrorSettings(noise=sigma, max_evaluations=8))
+    return trials, fit_output_error(ship.coefficient_vector(), problem)
 
 
 def test_gauss_newton_shapes_and_correlation():
@@ -101,7 +106,8 @@ def test_attached_uncertainty_shows_in_table_and_json(tmp_path):
 def test_bootstrap_is_seeded_and_gives_intervals():
     ship = load_ship("mariner")
     trials, fit = noisy_fit()
-    options = {"n_resamples": 2, "segment": 60.0, "n_jobs": 2, "max_evaluations": 3}
+    settings = OutputErrorSettings(segment=60.0, max_evaluations=3)
+    options = {"n_resamples": 2, "settings": settings, "n_jobs": 2}
     first = bootstrap(ship.coefficient_vector(), trials, ship, seed=4, **options)
     second = bootstrap(ship.coefficient_vector(), trials, ship, seed=4, **options)
     assert first.shape == (2, len(COEFFICIENT_NAMES))
@@ -126,7 +132,7 @@ def test_a_tied_coefficient_inherits_its_partners_error():
     trials, _ = noisy_fit()
     ship = load_ship("mariner")
     structured = Structured()
-    problem = OutputErrorProblem(trials, ship, 60.0)
+    problem = OutputErrorProblem(trials, ship)
     fit = fit_output_error(ship.coefficient_vector(), problem, basis=structured.basis())
     result = gauss_newton(fit)
     index = {name: i for i, name in enumerate(COEFFICIENT_NAMES)}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from shipid import InputError, ZigZag, simulate
-from shipid.noise import MOTION, SENSOR, NoiseModel, parse_noise
+from shipid.noise import MOTION, SENSOR, NoiseModel, estimate_noise, noise_sigma, parse_noise
 
 
 @pytest.fixture(scope="module")
@@ -82,3 +82,27 @@ def test_noise_sigma_spec_converts_units_and_names_mistakes():
     ]:
         with pytest.raises(InputError, match=message):
             parse_noise_sigma(spec)
+
+
+def test_noise_sigma_recovers_white_noise_on_a_smooth_signal():
+    t = np.arange(0, 300, 0.5)
+    smooth = 50 * np.sin(t / 40)
+    noisy = smooth + np.random.default_rng(5).normal(0, 0.2, len(t))
+    assert noise_sigma(noisy) == pytest.approx(0.2, rel=0.1)
+
+
+def test_noise_of_a_quantised_record_is_its_rounding_not_zero():
+    # a track printed to 10 m (as MARIN's positions above 1000 m): most third differences are
+    # exactly zero, so their median is; the level must be that of the rounding (q / sqrt(12))
+    t = np.arange(4000) * 0.135
+    track = 8.0 * t + 50 * np.sin(t / 60)
+    level = noise_sigma(np.round(track, -1))
+    assert 0.3 * 10 / np.sqrt(12) < level < 2 * 10 / np.sqrt(12)
+
+
+def test_noise_estimate_matches_the_added_noise(mariner):
+    trial = simulate(mariner, ZigZag(math.radians(20), math.radians(20)), duration=120, rate=2)
+    model = parse_noise("relative:0.01")
+    estimated = estimate_noise(model.apply(trial, seed=5))
+    for channel, sigma in model.white_sigma(trial).items():
+        assert estimated[channel] == pytest.approx(sigma, rel=0.25), channel

@@ -91,11 +91,12 @@ def test_initial_only_columns_are_the_initial_state_columns(mariner):
 def test_refinement_jacobian_matches_differences_of_its_residuals(mariner):
     """The residual Jacobian (rows: samples and continuity defects; columns: free parameters
     through a basis and segment states) against central differences of the residuals."""
-    from shipid.identification.refine import OutputErrorProblem, _Objective
+    from shipid.identification.output_error import OutputErrorProblem, OutputErrorSettings
+    from shipid.identification.output_error.fit import _Objective
 
     ship = dataclasses.replace(mariner, rudder=dataclasses.replace(mariner.rudder, max_rate=50.0))
     trials = simulate(ship, [ZigZag(rad(20), rad(20)), Turning(rad(20))], duration=40)
-    problem = OutputErrorProblem(trials, ship, segment=15.0)
+    problem = OutputErrorProblem(trials, ship, OutputErrorSettings(segment=15.0))
     start = ship.coefficient_vector()
     basis = np.eye(len(start))[:, [0, 10, 26, 31]]
     basis[11, 1] = 0.5  # a tie: Yr moves with Yv

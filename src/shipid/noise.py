@@ -13,6 +13,10 @@ Two families:
 
 Every draw comes from ``numpy.random.default_rng(seed)``: the same seed gives the same record,
 bit for bit.
+
+The other direction, the noise level *of* a record, is :func:`noise_sigma` (one signal) and
+:func:`estimate_noise` (the motion channels of a trial): the one estimator shared by the
+smoother (:mod:`shipid.identification.state_estimation`) and the output-error refinement.
 """
 
 from __future__ import annotations
@@ -22,12 +26,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.trial import COLUMNS, Trial
 
 MEASURED: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r", "delta")
 MOTION: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r")
+"""The motion channels of a trial, in the order used by the smoother and the refinement."""
+
+_MAD_TO_SIGMA = 1.4826 / math.sqrt(20.0)
+"""Normalises the MAD of third differences of white noise (variance 20 sigma^2) to sigma."""
 
 SENSOR: Mapping[str, float] = {
     "x": 0.5,  # m: marine DGPS, about 1 m (95 %); IMO MSC.114(73) requires 10 m (95 %)
@@ -174,3 +183,43 @@ def parse_noise_sigma(spec: str) -> dict[str, float]:
     if not sigma:
         raise InputError("noise sigma: give at least one CHANNEL=VALUE")
     return sigma
+
+
+def noise_sigma(signal: NDArray[np.float64]) -> float:
+    """White-noise standard deviation of a sampled signal from its third differences.
+
+    Parameters
+    ----------
+    signal : ndarray, shape (n,), n >= 4
+
+    Returns
+    -------
+    float
+        ``1.4826 median|D^3 z - median D^3 z| / sqrt(20)``, units of the signal; floored at
+        1e-12 times the signal's RMS so that a clean record still gives a proper filter.  A
+        quantised record (values printed to a few digits: more than half of the third
+        differences exactly zero, so their median says nothing) gives the RMS of the third
+        differences over sqrt(20) instead: the level of its rounding error.
+    """
+    third = np.diff(signal, n=3)
+    if np.mean(third == 0.0) > 0.5:
+        spread = float(np.sqrt(np.mean(third * third)) / math.sqrt(20.0))
+    else:
+        spread = _MAD_TO_SIGMA * float(np.median(np.abs(third - np.median(third))))
+    floor = 1e-12 * float(np.sqrt(np.mean(signal * signal))) + 1e-300
+    return max(spread, floor)
+
+
+def estimate_noise(trial: Trial) -> dict[str, float]:
+    """:func:`noise_sigma` of each :data:`MOTION` channel of ``trial`` (SI units; psi unwrapped).
+
+    Raises
+    ------
+    InputError
+        If the trial has fewer than 8 samples.
+    """
+    if len(trial) < 8:
+        raise InputError(f"trial {trial.name!r}: too short to estimate its noise")
+    return {
+        c: noise_sigma(np.unwrap(trial.psi) if c == "psi" else getattr(trial, c)) for c in MOTION
+    }

@@ -13,7 +13,7 @@ an estimator of :data:`~shipid.identification.fit.METHODS`, a derivative method 
 (:func:`~shipid.identification.remedies.parse_remedy`; the CLI separates methods by commas, so
 custom ties are for the Python API) and post-regression steps by name from :data:`POST_STEPS`,
 applied in order to the regression estimate: ``+refine`` runs the output-error refinement
-(:func:`shipid.identification.refine.refine`, 10-30 s per run on the training set), which
+(:func:`shipid.identification.output_error.refine`, 10-30 s per run on the training set), which
 keeps the ties of a ``structured`` remedy.
 
 Seeds: trial ``i`` of seed ``s`` is perturbed with the seed drawn from
@@ -59,7 +59,7 @@ from shipid.identification import (
     refinement_basis,
 )
 from shipid.identification.fit import subset_regression
-from shipid.identification.refine import refine
+from shipid.identification.output_error import refine
 from shipid.identification.uncertainty import attach, gauss_newton
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.model import Model

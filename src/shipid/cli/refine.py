@@ -57,10 +57,11 @@ def refine_and_report(
     A diverging refinement writes the regression estimate to ``out`` and stops with an
     :class:`InputError` saying so.
     """
-    from shipid.identification.refine import refine
+    from shipid.identification.output_error import OutputErrorSettings, refine
     from shipid.identification.uncertainty import attach, bootstrap, gauss_newton, with_bootstrap
 
     options.check(len(trials))
+    settings = OutputErrorSettings(segment=options.segment, noise=options.noise or None)
     with progress("output-error refinement, fits done (all trials, then each left out)") as report:
         try:
             refinement = refine(
@@ -69,8 +70,7 @@ def refine_and_report(
                 ship,
                 regress=regress,
                 basis=basis,
-                segment=options.segment,
-                noise=options.noise or None,
+                settings=settings,
                 progress=report,
             )
         except InputError as error:
@@ -88,7 +88,7 @@ def refine_and_report(
                 ship,
                 n_resamples=options.n_bootstrap,
                 seed=options.seed,
-                segment=options.segment,
+                settings=settings,
                 n_jobs=options.n_jobs,
                 basis=basis,
             )

@@ -6,6 +6,7 @@ The data flow, one module per box::
            ──► regression (features and targets, eqs. 9-15) ──► remedies (drift remedies)
            ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
            ──► results (coefficients, errors, tables, JSON)
+           ──► output_error (refinement by output error, leave-one-out) ──► uncertainty
 
 :func:`identify` runs the chain; the pieces are public for finer control, each imported on
 first use (:mod:`shipid._lazy`).
@@ -37,6 +38,15 @@ _EXPORTS = {
         "svr_objective",
     ),
     "shipid.identification.fit": ("METHODS", "fit_problem", "identify", "make_estimator"),
+    "shipid.identification.output_error": (
+        "OutputErrorFit",
+        "OutputErrorProblem",
+        "OutputErrorSettings",
+        "Refinement",
+        "fit_output_error",
+        "held_out_cost",
+        "refine",
+    ),
     "shipid.identification.regression": ("RegressionProblem", "build_problem", "feature_matrix"),
     "shipid.identification.remedies": (
         "REMEDIES",
@@ -82,6 +92,15 @@ if TYPE_CHECKING:
         svr_objective,
     )
     from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
+    from shipid.identification.output_error import (
+        OutputErrorFit,
+        OutputErrorProblem,
+        OutputErrorSettings,
+        Refinement,
+        fit_output_error,
+        held_out_cost,
+        refine,
+    )
     from shipid.identification.regression import RegressionProblem, build_problem, feature_matrix
     from shipid.identification.remedies import (
         REMEDIES,
@@ -121,6 +140,10 @@ __all__ = [
     "LeastSquares",
     "LinearEpsilonSVR",
     "NoiseInjection",
+    "OutputErrorFit",
+    "OutputErrorProblem",
+    "OutputErrorSettings",
+    "Refinement",
     "RegressionProblem",
     "SVRSolution",
     "SavitzkyGolay",
@@ -132,10 +155,13 @@ __all__ = [
     "build_problem",
     "derivative_estimator",
     "feature_matrix",
+    "fit_output_error",
     "fit_problem",
+    "held_out_cost",
     "identify",
     "make_estimator",
     "parse_remedy",
+    "refine",
     "refinement_basis",
     "search_hyperparameters",
     "solve_svr",

@@ -22,10 +22,10 @@ before least squares of Alexandersson, Mao & Ringsberg (2022), Ocean Eng. 266:11
 smooths on the full ship model; this one only on the kinematics, so no coefficient is assumed).
 
 Noise levels: each channel's white-noise standard deviation is given (``sigma``) or estimated
-from the data as the normalised median absolute third difference, ``1.4826 MAD(D^3 z) / sqrt(20)``
-(a smooth signal's third difference at 2 Hz is far below the noise of interest); the jerk
-density ``q`` of each smoother maximises the Kalman filter's likelihood of the measurements
-(bounded search over log q).
+from the data by :func:`shipid.noise.noise_sigma` (the normalised median absolute third
+difference, robust to quantised records; a smooth signal's third difference at 2 Hz is far below
+the noise of interest); the jerk density ``q`` of each smoother maximises the Kalman filter's
+likelihood of the measurements (bounded search over log q).
 
 Why no library: ``filterpy`` (the well-kept Kalman package on PyPI) runs its filter and RTS
 smoother step by step in Python and has no likelihood-based noise tuning; the model here is
@@ -48,12 +48,10 @@ from scipy.optimize import minimize_scalar
 
 from shipid.errors import InputError
 from shipid.identification.derivatives import DERIVATIVES, DerivativeEstimate
+from shipid.noise import MOTION, noise_sigma
 
-CHANNELS: tuple[str, ...] = ("x", "y", "psi", "u", "v", "r")
+CHANNELS = MOTION
 """Trial columns the smoother reads, in the order of its ``signals``."""
-
-_MAD_TO_SIGMA = 1.4826 / math.sqrt(20.0)
-"""Normalises the MAD of third differences of white noise (variance 20 sigma^2) to sigma."""
 
 _LOG_Q_RANGE = (-30.0, 3.0)
 """Search interval of ln q around the rough jerk scale of the data (see :func:`_jerk_scale`)."""
@@ -117,31 +115,6 @@ def _filter_smooth(z, variance, F, Q, x0, P0):
     return xs, loglik
 
 
-def noise_sigma(signal: NDArray[np.float64]) -> float:
-    """White-noise standard deviation of a sampled signal from its third differences.
-
-    Parameters
-    ----------
-    signal : ndarray, shape (n,), n >= 4
-
-    Returns
-    -------
-    float
-        ``1.4826 median|D^3 z - median D^3 z| / sqrt(20)``, units of the signal; floored at
-        1e-12 times the signal's RMS so that a clean record still gives a proper filter.  A
-        quantised record (values printed to a few digits: more than half of the third
-        differences exactly zero, so their median says nothing) gives the RMS of the third
-        differences over sqrt(20) instead: the level of its rounding error.
-    """
-    third = np.diff(signal, n=3)
-    if np.mean(third == 0.0) > 0.5:
-        spread = float(np.sqrt(np.mean(third * third)) / math.sqrt(20.0))
-    else:
-        spread = _MAD_TO_SIGMA * float(np.median(np.abs(third - np.median(third))))
-    floor = 1e-12 * float(np.sqrt(np.mean(signal * signal))) + 1e-300
-    return max(spread, floor)
-
-
 def _jerk_scale(rate: NDArray[np.float64], dt: float) -> float:
     """Rough jerk spectral density of the data: mean squared second difference of the rate."""
     second = np.diff(rate, n=2) / dt**2
@@ -193,7 +166,7 @@ class KinematicSmoother:
     ----------
     sigma : Mapping[str, float], optional
         White-noise standard deviation of some of :data:`CHANNELS` (SI units, rad); the others
-        are estimated from the data by :func:`noise_sigma`.
+        are estimated from the data by :func:`shipid.noise.noise_sigma`.
     trim : int
         Samples dropped at each end of a trial (the smoother has no end bias, but its end
         estimates rest on one side's data only).

@@ -1,13 +1,14 @@
 """How far to trust each coefficient: standard errors, correlations and bootstrap intervals.
 
 * **Gauss-Newton covariance** of an output-error fit
-  (:class:`~shipid.identification.refine.OutputErrorFit`): ``s^2 (J^T J)^-1`` with ``J`` the
-  Jacobian of the weighted residuals in all unknowns (coefficients and segment states) and
-  ``s^2 = |r|^2 / (m - p)`` the residual variance, so that a misjudged noise level rescales the
-  errors instead of faking precision.  The coefficient block (mapped through the fit's basis
-  when coefficients are tied, so a tied one inherits its partner's error) gives standard
-  errors and the correlation matrix; the inverse is taken through the singular values of
-  ``J``, so directions the data do not determine show as huge errors rather than as a failure.
+  (:class:`~shipid.identification.output_error.OutputErrorFit`): ``s^2 (J^T J)^-1`` with
+  ``J`` the Jacobian of the weighted residuals in all unknowns (coefficients and segment
+  states) and ``s^2 = |r|^2 / (m - p)`` the residual variance, so that a misjudged noise
+  level rescales the errors instead of faking precision.  The coefficient block (mapped
+  through the fit's basis when coefficients are tied, so a tied one inherits its partner's
+  error) gives standard errors and the correlation matrix; the inverse is taken through the
+  singular values of ``J``, so directions the data do not determine show as huge errors
+  rather than as a failure.
 * **Bootstrap over trials**: the trials are resampled with replacement (seeded) and the fit is
   repeated from the same start, in parallel (joblib); percentile intervals of each coefficient.
 
@@ -17,7 +18,8 @@ cannot tell its value from zero, and the tables say so instead of presenting it 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -27,7 +29,13 @@ from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
-from shipid.identification.refine import OutputErrorFit, OutputErrorProblem, fit_output_error
+from shipid.identification.output_error import (
+    OutputErrorFit,
+    OutputErrorProblem,
+    OutputErrorSettings,
+    fit_output_error,
+)
+from shipid.identification.output_error.settings import DEFAULTS
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.model import ABKOWITZ_40
 from shipid.ship import Ship
@@ -130,11 +138,9 @@ def bootstrap(
     *,
     n_resamples: int,
     seed: int,
-    segment: float = 60.0,
-    noise: Mapping[str, float] | None = None,
+    settings: OutputErrorSettings = DEFAULTS,
     n_jobs: int = 2,
     basis: NDArray[np.float64] | None = None,
-    max_evaluations: int = 60,
 ) -> NDArray[np.float64]:
     """Output-error refits on trials resampled with replacement, shape (n_resamples, 40).
 
@@ -148,8 +154,9 @@ def bootstrap(
         Number of resamples (>= 2).
     seed : int
         Seed of ``numpy.random.default_rng`` drawing the resamples.
-    segment, noise, basis, max_evaluations
-        As :func:`shipid.identification.refine.refine`.
+    settings, basis
+        As :func:`shipid.identification.output_error.refine` (every field used; a time
+        budget gives each refit the share a refinement's fit gets).
     n_jobs : int
         joblib workers.
     """
@@ -160,10 +167,7 @@ def bootstrap(
     rng = np.random.default_rng(seed)
     draws = [rng.integers(0, len(trials), len(trials)) for _ in range(n_resamples)]
     fits = Parallel(n_jobs=n_jobs)(
-        delayed(_refit)(
-            start, [trials[i] for i in draw], ship, segment, noise, basis, max_evaluations
-        )
-        for draw in draws
+        delayed(_refit)(start, [trials[i] for i in draw], ship, settings, basis) for draw in draws
     )
     return np.array(fits)
 
@@ -172,14 +176,13 @@ def _refit(
     start: NDArray[np.float64],
     trials: list[Trial],
     ship: Ship,
-    segment: float,
-    noise: Mapping[str, float] | None,
+    settings: OutputErrorSettings,
     basis: NDArray[np.float64] | None,
-    max_evaluations: int,
 ) -> NDArray[np.float64]:
-    problem = OutputErrorProblem(trials, ship, segment, noise)
-    fit = fit_output_error(start, problem, basis=basis, max_evaluations=max_evaluations)
-    return fit.coefficients
+    problem = OutputErrorProblem(trials, ship, settings)
+    share = None if settings.time_budget is None else settings.time_budget / (len(trials) + 1)
+    deadline = None if share is None else time.monotonic() + share
+    return fit_output_error(start, problem, basis=basis, deadline=deadline).coefficients
 
 
 def with_bootstrap(

@@ -8,6 +8,10 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from shipid.errors import InputError
+from shipid.noise import MOTION
+
+COVARIANCES: tuple[str, ...] = ("ml", "fixed")
+"""How the noise covariance weighting the residuals is obtained (:class:`OutputErrorSettings`)."""
 
 
 @dataclass(frozen=True)
@@ -24,23 +28,70 @@ class OutputErrorSettings:
         Residual evaluations allowed per fit.
     noise : mapping of channel to sigma (SI units), optional
         Known noise levels of some channels (x, y, psi, u, v, r); the others are estimated.
+    covariance : {"ml", "fixed"}
+        ``"ml"``: the noise variance of every estimated channel of every trial is the
+        maximum-likelihood one, re-estimated from the fit's residuals (output error after
+        Maine & Iliff); ``"fixed"``: the robust estimate from the data
+        (:func:`shipid.noise.estimate_noise`) throughout.
+    ml_iterations : int
+        Fits with re-estimated variances allowed (``"ml"``), after the first weights.
+    ml_tolerance : float
+        The variances are converged when no channel's sigma changes by more than this
+        fraction between two fits.
+    max_step : float
+        Largest integration (RK4) step of the simulations, s.
+    time_budget : float, optional
+        Seconds the optimiser may spend in all the fits of one refinement (shared equally
+        between them); it stops at its best point when they are spent.  None: no limit (then
+        the result is deterministic, bit for bit).
     """
 
     segment: float = 60.0
     continuity: float = 1e3
     max_evaluations: int = 60
     noise: Mapping[str, float] | None = None
+    covariance: str = "ml"
+    ml_iterations: int = 3
+    ml_tolerance: float = 0.05
+    max_step: float = 0.05
+    time_budget: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("segment", "continuity"):
+        positive = ["segment", "continuity", "ml_tolerance", "max_step"]
+        for name in positive + ["time_budget"] * (self.time_budget is not None):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if isinstance(value, bool) or not (
+                isinstance(value, int | float) and math.isfinite(value) and value > 0
+            ):
                 raise InputError(f"refinement {name} must be a positive number, got {value!r}")
-        if isinstance(self.max_evaluations, bool) or not (
-            isinstance(self.max_evaluations, int) and self.max_evaluations >= 1
-        ):
+        for name in ("max_evaluations", "ml_iterations"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, int) and value >= 1):
+                raise InputError(f"refinement {name} must be a positive integer, got {value!r}")
+        if self.covariance not in COVARIANCES:
             raise InputError(
-                f"refinement max_evaluations must be a positive integer, got {self.max_evaluations!r}"
+                f"refinement covariance must be one of {', '.join(COVARIANCES)}, "
+                f"got {self.covariance!r}"
             )
         if self.noise is not None:
             object.__setattr__(self, "noise", MappingProxyType(dict(self.noise)))
+            _check_noise(self.noise)
+
+
+def _check_noise(noise: Mapping[str, float]) -> None:
+    """Raise :class:`InputError` unless ``noise`` maps motion channels to positive sigmas."""
+    unknown = sorted(set(noise) - set(MOTION))
+    if unknown:
+        raise InputError(
+            f"noise levels for unknown channel(s) {', '.join(unknown)}; "
+            f"channels are {', '.join(MOTION)}"
+        )
+    for channel, value in noise.items():
+        if isinstance(value, bool) or not (
+            isinstance(value, int | float) and math.isfinite(value) and value > 0
+        ):
+            raise InputError(f"noise level of {channel} must be positive and finite, got {value!r}")
+
+
+DEFAULTS = OutputErrorSettings()
+"""The default settings (frozen, so one shared instance serves as every default argument)."""
