@@ -163,3 +163,21 @@ def test_given_noise_levels_replace_the_estimate_of_their_channels_only(mariner)
     column = list(MOTION).index("x")
     assert given[:, column] == pytest.approx(0.5)
     np.testing.assert_array_equal(np.delete(given, column, 1), np.delete(estimated, column, 1))
+
+
+def test_trials_at_their_own_approach_speed_simulate_per_ship_in_the_same_order(mariner):
+    """With ``approach_speed="trial"`` each trial has its own ship (batched apart); trials
+    simulated at U0 give the same residuals and Jacobian as with the ship's U0."""
+    from shipid.identification.output_error.fit import _Objective
+
+    trials = list(short_trials()[:2])
+    vector = perturbed(mariner, seed=2)
+    results = []
+    for approach in ("ship", "trial"):
+        problem = OutputErrorProblem(trials, mariner, Settings(approach_speed=approach))
+        objective = _Objective(problem, vector, np.eye(len(vector)))
+        theta = np.concatenate([vector, problem.measured_states().ravel()])
+        results.append((objective.residuals(theta), objective.jacobian(theta)))
+    assert len(problem._groups) == 2
+    for ship_side, trial_side in zip(*results, strict=True):
+        np.testing.assert_allclose(trial_side, ship_side, rtol=1e-12, atol=1e-12)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from functools import partial
 from typing import Any
 
@@ -31,6 +32,7 @@ from shipid.noise import MOTION
 from shipid.ship import Ship
 from shipid.simulate import initial_state, simulate, simulate_sensitivities
 from shipid.trial import COLUMNS, Trial
+from shipid.validation import approach_speed
 
 STATE_OF_CHANNEL = (3, 4, 5, 0, 1, 2)
 """Index in ``[du, v, r, x, y, psi, delta]`` of each channel of :data:`~shipid.noise.MOTION`."""
@@ -83,11 +85,16 @@ class OutputErrorProblem:
             )
         self.ship = ship
         self.settings = settings
+        self.ships = [
+            replace(ship, U0=approach_speed(t)) if settings.approach_speed == "trial" else ship
+            for t in self.trials
+        ]
         self.segments = [
             s
             for i, trial in enumerate(self.trials)
-            for s in make_segments(trial, i, ship, settings.segment, settings.max_step)
+            for s in make_segments(trial, i, self.ships[i], settings.segment, settings.max_step)
         ]
+        self._groups = _groups([self.ships[s.trial] for s in self.segments])
         self.sigma = np.array([start_sigma(trial, settings.noise) for trial in self.trials])
         self.fixed = np.array([c in (settings.noise or {}) for c in MOTION])
         self.floor = np.array([sigma_floor(trial) for trial in self.trials])
@@ -110,7 +117,7 @@ class OutputErrorProblem:
         """Segment initial states ``[du, v, r, x, y, psi]`` from the measured samples."""
         return np.array(
             [
-                initial_state(self.trials[s.trial], self.ship, s.start)[:N_FREE_STATES]
+                initial_state(self.trials[s.trial], self.ships[s.trial], s.start)[:N_FREE_STATES]
                 for s in self.segments
             ]
         )
@@ -172,27 +179,39 @@ class OutputErrorProblem:
     def _run(
         self, simulator: Callable[..., Any], coefficients: NDArray, states: NDArray, k: int
     ) -> Any:
-        """``simulator`` over every segment of k (coefficients, states) pairs (stacked)."""
+        """``simulator`` over every segment of k (coefficients, states) pairs (stacked, set
+        by set; one coefficient row serves every segment), one batch per distinct ship
+        (approach speed); its output in that order."""
         delta0 = np.tile([s.delta0 for s in self.segments], k)[:, None]
-        try:
-            return simulator(
-                self.ship,
-                [s.rudder for s in self.segments] * k,
-                coefficients=coefficients,
-                initial=np.concatenate([states, delta0], axis=1),
-                duration=(self.n_samples - 0.5) / self.rate,
-                rate=self.rate,
-                max_step=self.settings.max_step,
-            )
-        except InputError as error:
-            raise Diverged(str(error)) from None
+        initial = np.concatenate([states, delta0], axis=1)
+        outputs = []
+        for ship, members in self._groups:
+            rows = np.array([j + n * self.n_segments for n in range(k) for j in members])
+            try:
+                outputs.append(
+                    simulator(
+                        ship,
+                        [self.segments[j % self.n_segments].rudder for j in rows],
+                        coefficients=coefficients if len(coefficients) == 1 else coefficients[rows],
+                        initial=initial[rows],
+                        duration=(self.n_samples - 0.5) / self.rate,
+                        rate=self.rate,
+                        max_step=self.settings.max_step,
+                    )
+                )
+            except InputError as error:
+                raise Diverged(str(error)) from None
+        if len(outputs) == 1:
+            return outputs[0]
+        return _reassemble(outputs, self._groups, k, self.n_segments)
 
     def _channels(self, trials: list[Trial]) -> NDArray[np.float64]:
         """``x, y, psi, u, v, r`` of segment trials, (n, n_samples, 6), checked for blow-up."""
         columns = [COLUMNS.index(c) for c in MOTION]
         out = np.stack([t.data[:, columns] for t in trials])
         names = [s.rudder.name for s in self.segments]
-        _check_blow_up(out.reshape(-1, self.n_segments, *out.shape[1:]), self.ship.U0, names)
+        speeds = np.array([self.ships[s.trial].U0 for s in self.segments])
+        _check_blow_up(out.reshape(-1, self.n_segments, *out.shape[1:]), speeds, names)
         return out
 
     def residuals(self, simulated: NDArray[np.float64], states: NDArray[np.float64]) -> NDArray:
@@ -208,7 +227,7 @@ class OutputErrorProblem:
             if seg.boundary:
                 end = simulated[j, count]
                 following = states[j + 1][list(STATE_OF_CHANNEL)]
-                following = following + np.array([0, 0, 0, self.ship.U0, 0, 0])
+                following = following + np.array([0, 0, 0, self.ships[seg.trial].U0, 0, 0])
                 parts.append((end - following) * self.continuity / sigma)
         return np.concatenate(parts)
 
@@ -258,8 +277,37 @@ class OutputErrorProblem:
         return jac
 
 
-def _check_blow_up(out: NDArray[np.float64], speed: float, names: Sequence[str]) -> None:
-    """Raise :class:`Diverged` where a sway or surge speed change exceeds the nominal speed."""
+def _groups(ships: Sequence[Ship]) -> list[tuple[Ship, list[int]]]:
+    """Segment indices by ship (the same object), in order of first appearance."""
+    groups: dict[int, tuple[Ship, list[int]]] = {}
+    for j, ship in enumerate(ships):
+        groups.setdefault(id(ship), (ship, []))[1].append(j)
+    return list(groups.values())
+
+
+def _reassemble(
+    outputs: list[Any], groups: list[tuple[Ship, list[int]]], k: int, n_segments: int
+) -> Any:
+    """Per-group simulator outputs (a list of trials, or (trials, sensitivities)) back in
+    the stacked segment order."""
+    rows = np.concatenate(
+        [[j + n * n_segments for n in range(k) for j in members] for _, members in groups]
+    )
+    order = np.argsort(rows, kind="stable")
+    if isinstance(outputs[0], list):
+        trials = [t for output in outputs for t in output]
+        return [trials[i] for i in order]
+    trials = [t for output, _ in outputs for t in output]
+    sens = np.concatenate([s for _, s in outputs])
+    return [trials[i] for i in order], sens[order]
+
+
+def _check_blow_up(
+    out: NDArray[np.float64], speed: NDArray[np.float64], names: Sequence[str]
+) -> None:
+    """Raise :class:`Diverged` where a sway or surge speed change exceeds the approach speed
+    (``speed``, m/s, per segment; ``out`` is (k, n_segments, n_samples, 6))."""
+    speed = speed[None, :, None]
     bad = np.abs(out[..., 3] - speed) > speed
     bad |= np.abs(out[..., 4]) > speed
     bad |= ~np.isfinite(out).all(axis=-1)

@@ -40,6 +40,9 @@ class OutputErrorSettings:
         fraction between two fits.
     max_step : float
         Largest integration (RK4) step of the simulations, s.
+    approach_speed : {"ship", "trial"}
+        Expand every trial about the ship's U0, or about the trial's own approach speed
+        (:func:`shipid.validation.approach_speed`), as the regression's ``approach_speeds``.
     time_budget : float, optional
         Seconds the optimiser may spend in all the fits of one refinement (shared equally
         between them); it stops at its best point when they are spent.  None: no limit (then
@@ -54,6 +57,7 @@ class OutputErrorSettings:
     ml_iterations: int = 3
     ml_tolerance: float = 0.05
     max_step: float = 0.05
+    approach_speed: str = "ship"
     time_budget: float | None = None
 
     def __post_init__(self) -> None:
@@ -68,11 +72,12 @@ class OutputErrorSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not (isinstance(value, int) and value >= 1):
                 raise InputError(f"refinement {name} must be a positive integer, got {value!r}")
-        if self.covariance not in COVARIANCES:
-            raise InputError(
-                f"refinement covariance must be one of {', '.join(COVARIANCES)}, "
-                f"got {self.covariance!r}"
-            )
+        for name, allowed in (("covariance", COVARIANCES), ("approach_speed", ("ship", "trial"))):
+            if getattr(self, name) not in allowed:
+                raise InputError(
+                    f"refinement {name} must be one of {', '.join(allowed)}, "
+                    f"got {getattr(self, name)!r}"
+                )
         if self.noise is not None:
             object.__setattr__(self, "noise", MappingProxyType(dict(self.noise)))
             _check_noise(self.noise)
