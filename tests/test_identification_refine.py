@@ -17,7 +17,7 @@ from shipid.identification import (
 )
 from shipid.identification.output_error.shooting import make_segments
 from shipid.manoeuvres import Turning, ZigZag
-from shipid.noise import MOTION
+from shipid.noise import MOTION, parse_noise
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
@@ -181,3 +181,45 @@ def test_trials_at_their_own_approach_speed_simulate_per_ship_in_the_same_order(
     assert len(problem._groups) == 2
     for ship_side, trial_side in zip(*results, strict=True):
         np.testing.assert_allclose(trial_side, ship_side, rtol=1e-12, atol=1e-12)
+
+
+def test_a_diverging_trial_step_gives_non_finite_residuals_for_the_optimiser_to_reject(mariner):
+    from shipid.identification.output_error.fit import _Objective
+
+    problem = OutputErrorProblem(list(short_trials()[:1]), mariner)
+    vector = mariner.coefficient_vector()
+    objective = _Objective(problem, vector, np.eye(len(vector)))
+    theta = np.concatenate([vector, problem.measured_states().ravel()])
+    assert np.all(np.isfinite(objective.residuals(theta)))
+    diverging = theta.copy()
+    diverging[COEFFICIENT_NAMES.index("Xu")] = 5.0
+    assert np.all(np.isnan(objective.residuals(diverging)))
+
+
+def test_time_budget_stops_the_fits_and_says_so(mariner):
+    start = coefficients(mariner, perturbed(mariner))
+    settings = Settings(time_budget=1e-3, max_evaluations=20, ml_iterations=1)
+    calls = []
+    trials = list(short_trials()[:2])
+    refinement = refine(
+        start, trials, mariner, settings=settings, progress=lambda *a: calls.append(a)
+    )
+    assert "time budget of 0.001 s spent: 3 of 3 fits" in refinement.message
+    assert refinement.fit.budget_spent
+    assert refinement.result.diagnostics["refinement"]["budget_spent"] is True
+    assert calls == [(1, 3), (2, 3), (3, 3)]  # progress keeps working
+
+
+def test_ml_weights_are_the_residual_levels_and_given_channels_stay(mariner):
+    """On data with white noise of known size, the maximum-likelihood levels of a fit from
+    the truth come out near the noise added; a channel given keeps its level."""
+    model = parse_noise("relative:0.01")
+    clean = short_trials()[1]
+    trial = model.apply(clean, seed=3)
+    problem = OutputErrorProblem([trial, trial], mariner, Settings(noise={"r": 1e-3}))
+    fit = fit_output_error(mariner.coefficient_vector(), problem, free_coefficients=False)
+    added = model.white_sigma(clean)
+    for j, channel in enumerate(MOTION):
+        expected = 1e-3 if channel == "r" else added[channel]
+        assert fit.sigma[0, j] == pytest.approx(expected, rel=0.25), channel
+    assert fit.n_fits > 1

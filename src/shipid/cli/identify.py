@@ -155,7 +155,12 @@ def identify_command(
     if sigma and not (refine or derivative.value == "kalman"):
         raise InputError("--noise-sigma applies to --derivative kalman and to --refine")
     refine_options = RefineOptions(
-        60.0 if segment is None else segment, bootstrap or 0, seed or 0, n_jobs, sigma
+        60.0 if segment is None else segment,
+        bootstrap or 0,
+        seed or 0,
+        n_jobs,
+        sigma,
+        approach.value,
     )
     if refine:
         refine_options.check(len(trial_files))

@@ -22,14 +22,16 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class RefineOptions:
-    """``--segment`` (s), ``--bootstrap`` (resamples), ``--seed``, ``--n-jobs`` and the noise
-    levels of ``--noise-sigma`` (SI, by channel; the rest estimated from the trials)."""
+    """``--segment`` (s), ``--bootstrap`` (resamples), ``--seed``, ``--n-jobs``, the noise
+    levels of ``--noise-sigma`` (SI, by channel; the rest estimated from the trials) and
+    ``--approach-speed`` (``ship`` or ``trial``)."""
 
     segment: float
     n_bootstrap: int
     seed: int
     n_jobs: int
     noise: Mapping[str, float] = field(default_factory=dict)
+    approach_speed: str = "ship"
 
     def check(self, n_trials: int) -> None:
         """Raise :class:`InputError` on a bad option, before any work is done."""
@@ -61,7 +63,11 @@ def refine_and_report(
     from shipid.identification.uncertainty import attach, bootstrap, gauss_newton, with_bootstrap
 
     options.check(len(trials))
-    settings = OutputErrorSettings(segment=options.segment, noise=options.noise or None)
+    settings = OutputErrorSettings(
+        segment=options.segment,
+        noise=options.noise or None,
+        approach_speed=options.approach_speed,
+    )
     with progress("output-error refinement, fits done (all trials, then each left out)") as report:
         try:
             refinement = refine(

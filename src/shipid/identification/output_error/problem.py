@@ -40,6 +40,9 @@ STATE_OF_CHANNEL = (3, 4, 5, 0, 1, 2)
 N_FREE_STATES = len(MOTION)
 """Unknown initial states per segment: ``[du, v, r, x, y, psi]``."""
 
+MAX_JACOBIAN_BYTES = 5e8
+"""Largest dense Jacobian a problem may need (the optimiser takes its SVD, a few copies)."""
+
 
 class Diverged(Exception):
     """A simulation went non-finite or blew up (message names the segment)."""
@@ -95,6 +98,7 @@ class OutputErrorProblem:
             for s in make_segments(trial, i, self.ships[i], settings.segment, settings.max_step)
         ]
         self._groups = _groups([self.ships[s.trial] for s in self.segments])
+        self._check_size()
         self.sigma = np.array([start_sigma(trial, settings.noise) for trial in self.trials])
         self.fixed = np.array([c in (settings.noise or {}) for c in MOTION])
         self.floor = np.array([sigma_floor(trial) for trial in self.trials])
@@ -106,6 +110,19 @@ class OutputErrorProblem:
     @property
     def n_segments(self) -> int:
         return len(self.segments)
+
+    def _check_size(self) -> None:
+        """Raise :class:`InputError` if the dense Jacobian exceeds :data:`MAX_JACOBIAN_BYTES`."""
+        rows = sum(s.n_simulated for s in self.segments) * N_FREE_STATES
+        columns = self.ship.model.n_coefficients + self.n_segments * N_FREE_STATES
+        size = 8.0 * rows * columns
+        if size > MAX_JACOBIAN_BYTES:
+            raise InputError(
+                f"output-error refinement of {len(self.trials)} trials ({rows // 6} samples, "
+                f"{self.n_segments} segments) needs a {size / 1e9:.1f} GB Jacobian (at most "
+                f"{MAX_JACOBIAN_BYTES / 1e9:g} GB): resample the trials to a lower rate "
+                "(shipid resample) or use longer segments"
+            )
 
     def with_sigma(self, sigma: NDArray[np.float64]) -> OutputErrorProblem:
         """The same problem weighted by the noise levels ``sigma`` (n_trials, 6), SI."""

@@ -1,0 +1,88 @@
+"""Benchmark: output-error refinement on real trials, the KVLCC2 case (issue 11).
+
+Runs the case ``kvlcc2`` (``src/shipid/cases/kvlcc2.toml``: HSVA's 13 zig-zags train, OLS on
+Savitzky-Golay accelerations, each trial about its own approach speed), then refines its
+estimate by output error with the maximum-likelihood noise covariance on the training trials
+resampled to ``--rate`` Hz (the dense Jacobian of the 2.96 Hz records would need 3 GB), every
+trial about its own approach speed, within ``--budget`` seconds.  Printed: the time, the
+refinement's message, and for each MARIN trial not trained on the prediction errors of the
+regression and of the refined estimate (zig-zag overshoots in deg; turn advance, tactical
+diameter in %, speed loss in percentage points).
+
+Run: ``.venv/bin/python benchmarks/bench_refine_kvlcc2.py [--data ../shared/data/kvlcc2]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from shipid.casestudy import load_case, run_case
+from shipid.identification import (
+    IdentifiedCoefficients,
+    OutputErrorSettings,
+    build_problem,
+    fit_problem,
+    refine,
+)
+from shipid.trial import Trial
+from shipid.validation import MeasuredComparison, approach_speed, compare_measured
+
+SHOWN = ("first_overshoot_deg", "second_overshoot_deg", "advance_pct", "tactical_diameter_pct")
+
+
+def errors(comparison: MeasuredComparison) -> str:
+    """The comparison's main errors, or why it failed."""
+    if comparison.predicted is None:
+        return f"diverged ({comparison.problem})"
+    shown = [f"{k} {comparison.errors[k]:+.2f}" for k in SHOWN if k in comparison.errors]
+    if "speed_loss_pp" in comparison.errors:
+        shown.append(f"speed_loss_pp {comparison.errors['speed_loss_pp']:+.2f}")
+    return ", ".join(shown)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", type=Path, default=Path("../shared/data/kvlcc2"))
+    parser.add_argument("--rate", type=float, default=0.5, help="Hz of the refined records")
+    parser.add_argument("--segment", type=float, default=200.0)
+    parser.add_argument("--budget", type=float, default=600.0, help="s for the refinement")
+    parser.add_argument("--covariance", default="ml")
+    args = parser.parse_args()
+    case = load_case("kvlcc2")
+    began = time.perf_counter()
+    result = run_case(case, args.data)
+    print(f"case (import, regression, predictions): {time.perf_counter() - began:.1f} s")
+    training = [t for name in case.train for t in result.trials[name]]
+    by_name = {t.name: t for t in training}
+
+    def regress(used: list[Trial]) -> IdentifiedCoefficients:
+        full = [by_name[t.name] for t in used]  # the regression runs on the full-rate records
+        speeds = [approach_speed(t) for t in full]
+        problem = build_problem(full, case.ship, case.derivative, speeds)
+        return fit_problem(problem, case.ship, case.method)
+
+    settings = OutputErrorSettings(
+        segment=args.segment,
+        covariance=args.covariance,
+        approach_speed="trial",
+        time_budget=args.budget,
+    )
+    resampled = [t.resample(args.rate) for t in training]
+    began = time.perf_counter()
+    refinement = refine(result.identified, resampled, case.ship, regress=regress, settings=settings)
+    print(f"refinement on {len(resampled)} trials at {args.rate:g} Hz: "
+          f"{time.perf_counter() - began:.1f} s; {refinement.message}")  # fmt: skip
+    print(f"full fit: {refinement.fit.status}, {refinement.fit.n_fits} fits")
+    refined = refinement.fit.coefficients
+    ship = replace(case.ship, coefficients=dict(zip(refinement.fit.names, refined, strict=True)))
+    held_out = [p.measured for p in result.predictions]
+    after = compare_measured(ship, refined, held_out, result.envelope)
+    for before, now in zip(result.predictions, after, strict=True):
+        print(f"{before.name}:\n  regression: {errors(before)}\n  refined:    {errors(now)}")
+
+
+if __name__ == "__main__":
+    main()
