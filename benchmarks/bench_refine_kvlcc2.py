@@ -72,7 +72,18 @@ def main() -> None:
     )
     resampled = [t.resample(args.rate) for t in training]
     began = time.perf_counter()
-    refinement = refine(result.identified, resampled, case.ship, regress=regress, settings=settings)
+
+    def progress(done: int, total: int) -> None:
+        print(f"  fit {done} of {total} done at {time.perf_counter() - began:.0f} s", flush=True)
+
+    refinement = refine(
+        result.identified,
+        resampled,
+        case.ship,
+        regress=regress,
+        settings=settings,
+        progress=progress,
+    )
     print(f"refinement on {len(resampled)} trials at {args.rate:g} Hz: "
           f"{time.perf_counter() - began:.1f} s; {refinement.message}")  # fmt: skip
     print(f"full fit: {refinement.fit.status}, {refinement.fit.n_fits} fits")

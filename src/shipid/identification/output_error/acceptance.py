@@ -66,12 +66,14 @@ def held_out_cost(
     ship: Ship,
     *,
     settings: OutputErrorSettings = DEFAULTS,
+    deadline: float | None = None,
 ) -> float:
     """Score of ``trial`` predicted with fixed ``coefficients`` (shape (n_coefficients,)), its
-    segment initial states fitted: the negative log-likelihood (``"ml"``) or half the
-    weighted sum of squares (``"fixed"``); see the module docstring."""
+    segment initial states fitted (until ``deadline``, :func:`time.monotonic`, if given): the
+    negative log-likelihood (``"ml"``) or half the weighted sum of squares (``"fixed"``); see
+    the module docstring."""
     problem = OutputErrorProblem([trial], ship, settings)
-    fit = fit_output_error(coefficients, problem, free_coefficients=False)
+    fit = fit_output_error(coefficients, problem, free_coefficients=False, deadline=deadline)
     if settings.covariance == "fixed":
         return fit.cost
     return negative_log_likelihood(
@@ -107,8 +109,8 @@ def refine(
         Refine only coefficients of the form ``basis @ z`` (see :func:`fit_output_error`):
         pass the structured remedy's basis to keep its ties.
     settings : OutputErrorSettings
-        Segments, weighting, evaluations and time budget (shared equally by the
-        ``n_trials + 1`` fits).
+        Segments, weighting, evaluations and time budget: each of the ``n_trials + 1`` fits
+        and ``2 n_trials`` held-out scores may use the time left over the operations left.
     progress : callable(done, total), optional
         Called after each of the ``n_trials + 1`` fits.
 
@@ -122,15 +124,14 @@ def refine(
     if len(trials) < 2:
         raise InputError("refinement needs at least two trials (it is validated leave-one-out)")
     total = len(trials) + 1
-    share = None if settings.time_budget is None else settings.time_budget / total
+    budget = _Budget(settings.time_budget, 3 * len(trials) + 1)
 
     def fit(vector: NDArray[np.float64], used: list[Trial]) -> OutputErrorFit:
         problem = OutputErrorProblem(used, ship, settings)
-        deadline = None if share is None else time.monotonic() + share
-        return fit_output_error(vector, problem, basis=basis, deadline=deadline)
+        return fit_output_error(vector, problem, basis=basis, deadline=budget.deadline())
 
     def score(vector: NDArray[np.float64], trial: Trial) -> float:
-        return held_out_cost(vector, trial, ship, settings=settings)
+        return held_out_cost(vector, trial, ship, settings=settings, deadline=budget.deadline())
 
     full = fit(start.vector(), trials)
     stopped = int(full.budget_spent)
@@ -148,13 +149,30 @@ def refine(
         }
         if progress:
             progress(i + 2, total)
-    budget = (
+    spent = (
         f"; time budget of {settings.time_budget:g} s spent: {stopped} of {total} fits stopped "
         "before converging"
         if stopped
         else ""
     )
-    return _decide(start, full, held_out, settings, budget)
+    return _decide(start, full, held_out, settings, spent)
+
+
+class _Budget:
+    """Deadlines (:func:`time.monotonic`) of ``operations`` successive operations sharing
+    ``seconds`` (None: no limit): each may use the time left over the operations left."""
+
+    def __init__(self, seconds: float | None, operations: int) -> None:
+        self.end = None if seconds is None else time.monotonic() + seconds
+        self.left = operations
+
+    def deadline(self) -> float | None:
+        if self.end is None:
+            return None
+        now = time.monotonic()
+        share = max(self.end - now, 0.0) / max(self.left, 1)
+        self.left -= 1
+        return now + share
 
 
 def _decide(

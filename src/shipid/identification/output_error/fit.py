@@ -91,7 +91,9 @@ class _Objective:
     stay at ``base`` and only the states are unknown.
 
     A simulation that diverges at the first point raises :class:`Diverged`; later (a trial
-    step of the optimiser) it gives non-finite residuals, which the optimiser rejects.
+    step of the optimiser) it gives non-finite residuals, which the optimiser rejects.  Past
+    the ``deadline`` (:func:`time.monotonic`), an evaluation raises :class:`_Spent` once the
+    optimiser has accepted a point (:attr:`accepted`: the point, its residuals, Jacobian).
     """
 
     def __init__(
@@ -99,14 +101,18 @@ class _Objective:
         problem: OutputErrorProblem,
         base: NDArray[np.float64],
         basis: NDArray[np.float64] | None,
+        deadline: float | None = None,
     ) -> None:
         self.problem = problem
         self.base = base
         self.basis = basis
+        self.deadline = deadline
         self.n_coef = 0 if basis is None else basis.shape[1]
         self.size = 0  # residuals of a successful evaluation (0: none yet)
         self.evaluations = 0
         self.last = np.empty(0)
+        self.last_residuals = np.empty(0)
+        self.accepted: tuple[NDArray, NDArray, NDArray] | None = None
 
     def split(self, theta: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         coefficients = self.base if self.basis is None else self.basis @ theta[: self.n_coef]
@@ -114,6 +120,9 @@ class _Objective:
         return coefficients, states
 
     def residuals(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        spent = self.deadline is not None and time.monotonic() > self.deadline
+        if spent and self.accepted is not None:
+            raise _Spent
         self.evaluations += 1
         self.last = theta
         coefficients, states = self.split(theta)
@@ -125,13 +134,21 @@ class _Objective:
             return np.full(self.size, np.nan)
         found = self.problem.residuals(simulated[0], states)
         self.size = len(found)
+        self.last_residuals = found
         return found
 
     def jacobian(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Exact (the discrete model's forward sensitivities), every segment in one pass."""
+        """Exact (the discrete model's forward sensitivities), every segment in one pass.
+        The optimiser asks for it at each accepted point, just after its residuals."""
         coefficients, states = self.split(theta)
         _, sens = self.problem.sensitivities(coefficients, states, self.basis is None)
-        return self.problem.residual_jacobian(sens, self.basis)
+        jac = self.problem.residual_jacobian(sens, self.basis)
+        self.accepted = (np.array(theta), self.last_residuals, jac)
+        return jac
+
+
+class _Spent(Exception):
+    """The time budget of a fit ran out."""
 
 
 def fit_output_error(
@@ -215,16 +232,9 @@ def _fit_once(
 ) -> tuple[Any, bool]:
     """One least-squares fit from ``theta0`` (``[z, states]``, or the states alone without a
     basis) with the problem's weights fixed; the result and whether the deadline stopped it."""
-    objective = _Objective(problem, start, basis)
+    objective = _Objective(problem, start, basis, deadline)
     coef_scale = np.maximum(np.abs(z0), _COEFFICIENT_FLOOR) if basis is not None else z0[:0]
     scale = np.concatenate([coef_scale, problem.state_scale().ravel()])
-    spent = [False]
-
-    def stop_when_spent(intermediate: OptimizeResult) -> None:
-        if deadline is not None and time.monotonic() > deadline:
-            spent[0] = True
-            raise StopIteration
-
     try:
         found = least_squares(
             objective.residuals,
@@ -236,13 +246,21 @@ def _fit_once(
             xtol=1e-12,
             gtol=1e-12,
             max_nfev=problem.settings.max_evaluations,
-            callback=None if deadline is None else stop_when_spent,
         )
     except Diverged as error:
         moved = objective.split(objective.last)[0]
         names = problem.ship.model.coefficient_names
         raise InputError(f"{error}; {_most_changed(start, moved, names)}") from None
-    return found, spent[0]
+    except _Spent:
+        assert objective.accepted is not None
+        x, fun, jac = objective.accepted
+        cost = 0.5 * float(fun @ fun)
+        message = "stopped at the best point so far"
+        found = OptimizeResult(
+            x=x, fun=fun, jac=jac, cost=cost, nfev=objective.evaluations, message=message
+        )
+        return found, True
+    return found, False
 
 
 def _result(
