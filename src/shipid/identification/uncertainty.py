@@ -180,7 +180,7 @@ def _refit(
     basis: NDArray[np.float64] | None,
 ) -> NDArray[np.float64]:
     problem = OutputErrorProblem(trials, ship, settings)
-    share = None if settings.time_budget is None else settings.time_budget / (3 * len(trials) + 1)
+    share = None if settings.time_budget is None else settings.time_budget / (len(trials) + 1)
     deadline = None if share is None else time.monotonic() + share
     return fit_output_error(start, problem, basis=basis, deadline=deadline).coefficients
 

@@ -110,7 +110,8 @@ def refine(
         pass the structured remedy's basis to keep its ties.
     settings : OutputErrorSettings
         Segments, weighting, evaluations and time budget: each of the ``n_trials + 1`` fits
-        and ``2 n_trials`` held-out scores may use the time left over the operations left.
+        may use the time left over the fits left.  The held-out scores are not limited: a
+        score cut short would make the comparison unfair.
     progress : callable(done, total), optional
         Called after each of the ``n_trials + 1`` fits.
 
@@ -124,14 +125,14 @@ def refine(
     if len(trials) < 2:
         raise InputError("refinement needs at least two trials (it is validated leave-one-out)")
     total = len(trials) + 1
-    budget = _Budget(settings.time_budget, 3 * len(trials) + 1)
+    budget = _Budget(settings.time_budget, total)
 
     def fit(vector: NDArray[np.float64], used: list[Trial]) -> OutputErrorFit:
         problem = OutputErrorProblem(used, ship, settings)
         return fit_output_error(vector, problem, basis=basis, deadline=budget.deadline())
 
     def score(vector: NDArray[np.float64], trial: Trial) -> float:
-        return held_out_cost(vector, trial, ship, settings=settings, deadline=budget.deadline())
+        return held_out_cost(vector, trial, ship, settings=settings)
 
     full = fit(start.vector(), trials)
     stopped = int(full.budget_spent)
