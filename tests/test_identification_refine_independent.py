@@ -41,7 +41,7 @@ def test_independent_trials_have_orders_off_the_sample_grid_and_are_not_shipids(
 def test_refinement_of_independent_clean_data_is_kept_and_improves_the_median():
     ship = load_ship("mariner")
     start = regress(trials())
-    settings = OutputErrorSettings(max_evaluations=8, ml_iterations=2)
+    settings = OutputErrorSettings(max_evaluations=4, ml_iterations=1)
     refinement = refine(start, list(trials()), ship, regress=regress, settings=settings)
     assert refinement.accepted, refinement.message
     assert median_error(refinement.result.vector(), ship) < 0.5 * median_error(start.vector(), ship)
