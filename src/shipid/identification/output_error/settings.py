@@ -44,9 +44,10 @@ class OutputErrorSettings:
         Expand every trial about the ship's U0, or about the trial's own approach speed
         (:func:`shipid.validation.approach_speed`), as the regression's ``approach_speeds``.
     time_budget : float, optional
-        Seconds the optimiser may spend in all the fits of one refinement (shared equally
-        between them); it stops at its best point when they are spent.  None: no limit (then
-        the result is deterministic, bit for bit).
+        Seconds the optimiser may spend in all the fits of one refinement (each fit may use
+        the time left over the fits left); a fit stops at its last accepted point when its
+        share is spent (after at least one Jacobian).  None: no limit (then the result is
+        deterministic, bit for bit).
     """
 
     segment: float = 60.0
