@@ -11,7 +11,7 @@ from shipid.cli import app
 from shipid.errors import InputError
 from shipid.identification import IdentifiedCoefficients, OutputErrorSettings, Pipeline
 from shipid.identification import pipeline as pipeline_module
-from shipid.identification.refine import Refinement
+from shipid.identification.output_error import Refinement
 from shipid.identification.remedies import MARINER_PMM_TIES
 from shipid.manoeuvres import paper_training_set
 from shipid.noise import NoiseModel

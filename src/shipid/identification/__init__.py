@@ -6,6 +6,7 @@ The data flow, one module per box::
            ──► regression (features and targets, eqs. 9-15) ──► remedies (drift remedies)
            ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
            ──► results (coefficients, errors, tables, JSON)
+           ──► output_error (refinement by output error, leave-one-out) ──► uncertainty
 
 :class:`Pipeline` runs the whole identification (regression, search, remedy, output-error
 refinement, uncertainty; :meth:`Pipeline.from_spec` names one as the study does), :func:`identify`
@@ -39,7 +40,15 @@ _EXPORTS = {
         "svr_objective",
     ),
     "shipid.identification.fit": ("METHODS", "fit_problem", "identify", "make_estimator"),
-    "shipid.identification.output_error": ("OutputErrorSettings",),
+    "shipid.identification.output_error": (
+        "OutputErrorFit",
+        "OutputErrorProblem",
+        "OutputErrorSettings",
+        "Refinement",
+        "fit_output_error",
+        "held_out_cost",
+        "refine",
+    ),
     "shipid.identification.pipeline": (
         "BootstrapSettings",
         "IdentifiabilityWarning",
@@ -92,7 +101,15 @@ if TYPE_CHECKING:
         svr_objective,
     )
     from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
-    from shipid.identification.output_error import OutputErrorSettings
+    from shipid.identification.output_error import (
+        OutputErrorFit,
+        OutputErrorProblem,
+        OutputErrorSettings,
+        Refinement,
+        fit_output_error,
+        held_out_cost,
+        refine,
+    )
     from shipid.identification.pipeline import (
         BootstrapSettings,
         IdentifiabilityWarning,
@@ -141,8 +158,11 @@ __all__ = [
     "LeastSquares",
     "LinearEpsilonSVR",
     "NoiseInjection",
+    "OutputErrorFit",
+    "OutputErrorProblem",
     "OutputErrorSettings",
     "Pipeline",
+    "Refinement",
     "RefinementFailed",
     "RegressionProblem",
     "SVRSolution",
@@ -156,10 +176,13 @@ __all__ = [
     "build_problem",
     "derivative_estimator",
     "feature_matrix",
+    "fit_output_error",
     "fit_problem",
+    "held_out_cost",
     "identify",
     "make_estimator",
     "parse_remedy",
+    "refine",
     "refinement_basis",
     "search_hyperparameters",
     "solve_svr",

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 from shipid.errors import InputError, non_negative, positive
@@ -59,7 +59,7 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from shipid.identification.refine import Refinement
+    from shipid.identification.output_error import Refinement
 
 Progress = Callable[[str, int, int], None]
 """``progress(stage, done, total)``: a stage's description and its work done so far."""
@@ -323,6 +323,7 @@ class Pipeline:
         from shipid.identification.uncertainty import attach, gauss_newton, with_bootstrap
 
         assert self.refine is not None
+        settings = replace(self.refine, approach_speed=self.approach)  # as the regression's
         try:
             refinement = _refine(
                 start,
@@ -330,7 +331,7 @@ class Pipeline:
                 ship,
                 regress,
                 basis,
-                self.refine,
+                settings,
                 lambda done, total: report(REFINE_STAGE, done, total),
             )
         except InputError as error:
@@ -341,7 +342,7 @@ class Pipeline:
         if self.uncertainty is not None:
             stage = f"{BOOTSTRAP_STAGE} ({self.uncertainty.n_resamples} resamples)"
             report(stage, 0, 1)
-            samples = _bootstrap(start, trials, ship, basis, self.refine, self.uncertainty)
+            samples = _bootstrap(start, trials, ship, basis, settings, self.uncertainty)
             report(stage, 1, 1)
             uncertainty = with_bootstrap(uncertainty, samples)
         return attach(refinement.result, uncertainty)
@@ -361,19 +362,10 @@ def _refine(
     progress: Callable[[int, int], None],
 ) -> Refinement:
     """The output-error refinement of ``start`` with ``settings``."""
-    from shipid.identification.refine import refine
+    from shipid.identification.output_error import refine
 
     return refine(
-        start,
-        trials,
-        ship,
-        regress=regress,
-        basis=basis,
-        segment=settings.segment,
-        noise=settings.noise,
-        continuity=settings.continuity,
-        max_evaluations=settings.max_evaluations,
-        progress=progress,
+        start, trials, ship, regress=regress, basis=basis, settings=settings, progress=progress
     )
 
 
@@ -394,9 +386,7 @@ def _bootstrap(
         ship,
         n_resamples=resampling.n_resamples,
         seed=resampling.seed,
-        segment=settings.segment,
-        noise=None if settings.noise is None else dict(settings.noise),
+        settings=settings,
         n_jobs=resampling.n_jobs,
         basis=basis,
-        max_evaluations=settings.max_evaluations,
     )

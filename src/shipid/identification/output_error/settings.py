@@ -5,9 +5,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from types import MappingProxyType
 
 from shipid.errors import InputError
+from shipid.noise import MOTION
+
+COVARIANCES: tuple[str, ...] = ("ml", "fixed")
+"""How the noise covariance weighting the residuals is obtained (:class:`OutputErrorSettings`)."""
 
 
 @dataclass(frozen=True)
@@ -24,24 +27,76 @@ class OutputErrorSettings:
         Residual evaluations allowed per fit.
     noise : mapping of channel to sigma (SI units), optional
         Known noise levels of some channels (x, y, psi, u, v, r); the others are estimated.
+    covariance : {"ml", "fixed"}
+        ``"ml"``: the noise variance of every estimated channel of every trial is the
+        maximum-likelihood one, re-estimated from the fit's residuals (output error after
+        Maine & Iliff); ``"fixed"``: the robust estimate from the data
+        (:func:`shipid.noise.estimate_noise`) throughout.
+    ml_iterations : int
+        Fits with re-estimated variances allowed (``"ml"``), after the first weights.
+    ml_tolerance : float
+        The variances are converged when no channel's sigma changes by more than this
+        fraction between two fits.
+    max_step : float
+        Largest integration (RK4) step of the simulations, s.
+    approach_speed : {"ship", "trial"}
+        Expand every trial about the ship's U0, or about the trial's own approach speed
+        (:func:`shipid.validation.approach_speed`), as the regression's ``approach_speeds``.
+    time_budget : float, optional
+        Seconds the optimiser may spend in all the fits of one refinement (each fit may use
+        the time left over the fits left); a fit stops at its last accepted point when its
+        share is spent (after at least one Jacobian).  None: no limit (then the result is
+        deterministic, bit for bit).
     """
 
     segment: float = 60.0
     continuity: float = 1e3
     max_evaluations: int = 60
     noise: Mapping[str, float] | None = None
+    covariance: str = "ml"
+    ml_iterations: int = 3
+    ml_tolerance: float = 0.05
+    max_step: float = 0.05
+    approach_speed: str = "ship"
+    time_budget: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("segment", "continuity"):
+        positive = ["segment", "continuity", "ml_tolerance", "max_step"]
+        for name in positive + ["time_budget"] * (self.time_budget is not None):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if isinstance(value, bool) or not (
+                isinstance(value, int | float) and math.isfinite(value) and value > 0
+            ):
                 raise InputError(f"refinement {name} must be a positive number, got {value!r}")
-        if isinstance(self.max_evaluations, bool) or not (
-            isinstance(self.max_evaluations, int) and self.max_evaluations >= 1
-        ):
-            raise InputError(
-                "refinement max_evaluations must be a positive integer, "
-                f"got {self.max_evaluations!r}"
-            )
+        for name in ("max_evaluations", "ml_iterations"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, int) and value >= 1):
+                raise InputError(f"refinement {name} must be a positive integer, got {value!r}")
+        for name, allowed in (("covariance", COVARIANCES), ("approach_speed", ("ship", "trial"))):
+            if getattr(self, name) not in allowed:
+                raise InputError(
+                    f"refinement {name} must be one of {', '.join(allowed)}, "
+                    f"got {getattr(self, name)!r}"
+                )
         if self.noise is not None:
-            object.__setattr__(self, "noise", MappingProxyType(dict(self.noise)))
+            object.__setattr__(self, "noise", dict(self.noise))  # a copy (picklable for workers)
+            _check_noise(self.noise)
+
+
+def _check_noise(noise: Mapping[str, float]) -> None:
+    """Raise :class:`InputError` unless ``noise`` maps motion channels to positive sigmas."""
+    unknown = sorted(set(noise) - set(MOTION))
+    if unknown:
+        raise InputError(
+            f"noise levels for unknown channel(s) {', '.join(unknown)}; "
+            f"channels are {', '.join(MOTION)}"
+        )
+    for channel, value in noise.items():
+        if isinstance(value, bool) or not (
+            isinstance(value, int | float) and math.isfinite(value) and value > 0
+        ):
+            raise InputError(f"noise level of {channel} must be positive and finite, got {value!r}")
+
+
+DEFAULTS = OutputErrorSettings()
+"""The default settings (frozen, so one shared instance serves as every default argument)."""
