@@ -170,10 +170,10 @@ def test_a_kept_refinement_carries_its_uncertainty_and_keeps_structured_ties():
     clean = simulate(ship, paper_training_set(), duration=120)
     noisy = [NoiseModel(relative=0.005).apply(t, seed=i) for i, t in enumerate(clean)]
     result = Pipeline.from_spec("svr:spline+structured+refine").fit(noisy, ship)
-    assert result.diagnostics["refinement"]["accepted"], result.diagnostics["refinement"]
-    uncertainty = result.diagnostics["uncertainty"]
+    assert result.refinement.accepted, result.refinement
+    relative = dict(
+        zip(result.uncertainty.names, result.uncertainty.relative_error_pct, strict=True)
+    )
     for tie in MARINER_PMM_TIES:
         assert result.values[tie.name] == pytest.approx(tie.factor * result.values[tie.other])
-        assert uncertainty["relative_error_pct"][tie.name] == pytest.approx(
-            uncertainty["relative_error_pct"][tie.other]
-        )
+        assert relative[tie.name] == pytest.approx(relative[tie.other])

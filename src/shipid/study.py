@@ -414,14 +414,14 @@ def _score(
     """
     summary = result.summary()
     errors = result.to_frame()["rel_error_pct"].abs()
-    uncertainty = result.diagnostics.get("uncertainty")
+    uncertainty = result.uncertainty
     row: dict[str, Any] = {
         "coef_median_pct": summary["median_error_pct"],
         "coef_worst_pct": summary["worst_error_pct"],
         "coef_worst": summary["worst"],
         "coef_major_worst_pct": float(errors[list(major)].max()),
         "coef_major_worst": str(errors[list(major)].idxmax()),
-        "undetermined": ",".join(uncertainty["undetermined"]) if uncertainty else None,
+        "undetermined": ",".join(uncertainty.undetermined) if uncertainty else None,
     }
     try:
         compared = _predict(ship, result.vector(), settings)

@@ -48,7 +48,7 @@ def test_refinement_recovers_the_truth_from_a_perturbed_start(mariner):
     assert np.median(errors(start.vector(), mariner)) > 4e-3
     assert np.max(errors(refined, mariner)) < 1e-6
     assert refinement.result.method == "perturbed+output-error"
-    assert refinement.result.diagnostics["refinement"]["accepted"] is True
+    assert refinement.result.refinement.accepted is True
 
 
 def test_refinement_rejected_when_it_predicts_left_out_trials_worse(mariner):
@@ -62,7 +62,7 @@ def test_refinement_rejected_when_it_predicts_left_out_trials_worse(mariner):
     assert "rejected" in refinement.message
     np.testing.assert_array_equal(refinement.result.vector(), start.vector())
     assert refinement.result.method == "truth"
-    assert refinement.result.diagnostics["refinement"]["accepted"] is False
+    assert refinement.result.refinement.accepted is False
 
 
 def test_divergence_names_trial_and_coefficients(mariner):
@@ -195,7 +195,7 @@ def test_time_budget_stops_the_fits_and_says_so(mariner):
     )
     assert "time budget of 0.001 s spent: 3 of 3 fits" in refinement.message
     assert refinement.fit.budget_spent
-    assert refinement.result.diagnostics["refinement"]["budget_spent"] is True
+    assert refinement.result.refinement.budget_spent is True
     assert calls == [(1, 3), (2, 3), (3, 3)]  # progress keeps working
 
 

@@ -3,11 +3,13 @@
 import json
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from shipid.errors import InputError
 from shipid.identification import IdentifiedCoefficients, fit_problem
+from shipid.identification.results import RefinementSummary, Uncertainty
 from shipid.ship import load_coefficients
 from shipid.terms import COEFFICIENT_NAMES, terms_of
 from support import mariner, training_problem
@@ -123,3 +125,32 @@ def test_read_json_errors(tmp_path):
     bad.write_text('{"values": {}}')
     with pytest.raises(InputError, match="coefficients"):
         IdentifiedCoefficients.read_json(bad)
+
+
+def test_refinement_and_uncertainty_are_typed_and_survive_the_json_file(tmp_path):
+    ship = mariner()
+    vector = ship.coefficient_vector()
+    values = dict(zip(ship.model.coefficient_names, map(float, vector), strict=True))
+    std = np.abs(vector) * 0.02
+    std[ship.model.coefficient_names.index("Yvdd")] = 3 * abs(values["Yvdd"])
+    uncertainty = Uncertainty(
+        vector, std, np.eye(len(vector)), 0.5, vector - std, vector + std, 0.9, 7
+    )
+    summary = RefinementSummary(
+        True, "refinement kept", 60.0, "ml", 1.5, 12, 3, "converged", False,
+        {"0:a": {"start": 2.0, "refined": 1.0}}, {"median_error_pct": 0.1},
+    )  # fmt: skip
+    result = IdentifiedCoefficients(
+        values, values, method="m", refinement=summary, uncertainty=uncertainty
+    )
+    assert result.flags()["Yvdd"] == "above 100 %"
+    result.write_json(tmp_path / "c.json")
+    document = json.loads((tmp_path / "c.json").read_text())
+    assert document["diagnostics"]["refinement"]["accepted"] is True
+    assert document["diagnostics"]["uncertainty"]["undetermined"] == ["Yvdd"]
+    back = IdentifiedCoefficients.read_json(tmp_path / "c.json")
+    assert back.refinement == summary and back.diagnostics == {}
+    np.testing.assert_allclose(back.uncertainty.standard_error, std)
+    np.testing.assert_allclose(back.uncertainty.bootstrap_high, vector + std)
+    assert (back.uncertainty.level, back.uncertainty.n_bootstrap) == (0.9, 7)
+    assert back.uncertainty.undetermined == ("Yvdd",)

@@ -3,11 +3,13 @@ the words for manoeuvres and criteria, and the noisy identification's graded fla
 
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from shipid.document import Document, fixed
 from shipid.identification import IdentifiedCoefficients
+from shipid.identification.results import Uncertainty
 from shipid.jobs.reproduce.report import (
     UNCERTAIN_PCT,
     displayed_table,
@@ -93,14 +95,10 @@ def test_displayed_table_has_one_format_per_column_and_marks(mariner):
 def _noisy(mariner, relative_std_pct):
     truth = dict(zip(COEFFICIENT_NAMES, mariner.coefficient_vector(), strict=True))
     values = {name: 1.1 * value for name, value in truth.items()}  # every error +10 %
-    std = {name: abs(values[name]) * relative_std_pct[name] / 100 for name in truth}
-    uncertainty = {
-        "standard_error": std,
-        "relative_error_pct": relative_std_pct,
-        "undetermined": [n for n, v in relative_std_pct.items() if v > 100],
-        "undetermined_above_pct": 100.0,
-    }
-    return IdentifiedCoefficients(values, truth, diagnostics={"uncertainty": uncertainty})
+    vector = np.array([values[name] for name in COEFFICIENT_NAMES])
+    std = np.abs(vector) * np.array([relative_std_pct[n] for n in COEFFICIENT_NAMES]) / 100
+    uncertainty = Uncertainty(vector, std, np.eye(len(vector)), 1.0)
+    return IdentifiedCoefficients(values, truth, uncertainty=uncertainty)
 
 
 def test_noisy_identification_grades_standard_errors_and_checks_them_against_the_truth(mariner):
@@ -108,7 +106,7 @@ def test_noisy_identification_grades_standard_errors_and_checks_them_against_the
     relative.update(Yvdd=150.0, Y0uu=99.0, N0uu=60.0, Nv=UNCERTAIN_PCT)
     example = _noisy(mariner, relative)
     frame = example.to_frame()
-    cells = noisy_cells(frame[frame["equation"] == "Y"], example.diagnostics["uncertainty"])
+    cells = noisy_cells(frame[frame["equation"] == "Y"], example.uncertainty.to_dict())
     flags = dict(zip(cells["coefficient"], cells["flag"], strict=True))
     assert flags["Yvdd"] == "**undetermined**" and flags["Y0uu"] == "*uncertain*"
     assert flags["Yv"] == ""

@@ -201,14 +201,11 @@ def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None
     import pandas as pd
     from rich.table import Table
 
-    refinement = result.diagnostics.get("refinement")
-    if refinement:
-        console.print(refinement["message"])
-    uncertainty = result.diagnostics.get("uncertainty")
-    if uncertainty and uncertainty["undetermined"]:
-        console.print(
-            f"undetermined (standard error above 100 %): {', '.join(uncertainty['undetermined'])}"
-        )
+    if result.refinement is not None:
+        console.print(result.refinement.message)
+    if result.uncertainty is not None and result.uncertainty.undetermined:
+        undetermined = ", ".join(result.uncertainty.undetermined)
+        console.print(f"undetermined (standard error above 100 %): {undetermined}")
     grid = Table(
         title=f"{result.method}, {str(result.settings['derivative']).partition('(')[0]} "
         "derivatives: "

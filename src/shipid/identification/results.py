@@ -24,12 +24,13 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.files import atomic_output
@@ -54,6 +55,146 @@ PAPER_TABLES: dict[str, str] = {"X": "III", "Y": "IV", "N": "V"}
 """The seed paper's table number of each equation's coefficients."""
 
 
+UNDETERMINED_PCT = 100.0
+"""Relative standard error (per cent) above which a coefficient is flagged undetermined."""
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """Uncertainty of a model's coefficients (its vector order).
+
+    Attributes
+    ----------
+    values : ndarray, shape (40,)
+        The coefficients the errors refer to.
+    standard_error : ndarray, shape (40,)
+        Gauss-Newton standard errors (nondimensional, like the coefficients).
+    correlation : ndarray, shape (40, 40)
+    residual_variance : float
+        ``|r|^2 / (m - p)`` of the weighted residuals (about 1 if the noise levels are right).
+    bootstrap_low, bootstrap_high : ndarray, shape (40,), or None
+        Bootstrap percentile interval (see ``level``), when computed.
+    level : float
+        Coverage of the bootstrap interval (e.g. 0.95).
+    n_bootstrap : int
+        Bootstrap resamples used (0: none).
+    names : tuple of str
+        The coefficient names, in vector order.
+    """
+
+    values: NDArray[np.float64]
+    standard_error: NDArray[np.float64]
+    correlation: NDArray[np.float64]
+    residual_variance: float
+    bootstrap_low: NDArray[np.float64] | None = None
+    bootstrap_high: NDArray[np.float64] | None = None
+    level: float = 0.95
+    n_bootstrap: int = 0
+    names: tuple[str, ...] = ABKOWITZ_40.coefficient_names
+
+    @property
+    def relative_error_pct(self) -> NDArray[np.float64]:
+        """``100 standard_error / |value|``, shape (40,) (inf for a zero value)."""
+        with np.errstate(divide="ignore"):
+            return 100.0 * self.standard_error / np.abs(self.values)
+
+    @property
+    def undetermined(self) -> tuple[str, ...]:
+        """Names of the coefficients with relative standard error above 100 %."""
+        flagged = self.relative_error_pct > UNDETERMINED_PCT
+        return tuple(n for n, bad in zip(self.names, flagged, strict=True) if bad)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary, written as ``diagnostics["uncertainty"]`` of the JSON document."""
+        document: dict[str, Any] = {
+            "standard_error": dict(zip(self.names, self.standard_error, strict=True)),
+            "relative_error_pct": dict(zip(self.names, self.relative_error_pct, strict=True)),
+            "undetermined": list(self.undetermined),
+            "undetermined_above_pct": UNDETERMINED_PCT,
+            "residual_variance": self.residual_variance,
+            "correlation": {"names": list(self.names), "matrix": self.correlation},
+            "n_bootstrap": self.n_bootstrap,
+        }
+        if self.bootstrap_low is not None and self.bootstrap_high is not None:
+            document["bootstrap"] = {
+                "level": self.level,
+                "low": dict(zip(self.names, self.bootstrap_low, strict=True)),
+                "high": dict(zip(self.names, self.bootstrap_high, strict=True)),
+            }
+        return document
+
+    @classmethod
+    def from_dict(cls, document: Mapping[str, Any], values: NDArray[np.float64]) -> Uncertainty:
+        """Read back :meth:`to_dict` for the coefficients ``values`` (the model's order)."""
+        names = tuple(document["correlation"]["names"])
+        bootstrap = document.get("bootstrap")
+
+        def vector(table: Mapping[str, Any]) -> NDArray[np.float64]:
+            return np.array([np.nan if table[n] is None else float(table[n]) for n in names])
+
+        return cls(
+            values=np.asarray(values, float),
+            standard_error=vector(document["standard_error"]),
+            correlation=np.array(document["correlation"]["matrix"], dtype=float),
+            residual_variance=float(document["residual_variance"]),
+            bootstrap_low=None if bootstrap is None else vector(bootstrap["low"]),
+            bootstrap_high=None if bootstrap is None else vector(bootstrap["high"]),
+            level=0.95 if bootstrap is None else float(bootstrap["level"]),
+            n_bootstrap=int(document.get("n_bootstrap", 0)),
+            names=names,
+        )
+
+
+@dataclass(frozen=True)
+class RefinementSummary:
+    """What an output-error refinement did (:func:`shipid.identification.output_error.refine`).
+
+    Attributes
+    ----------
+    accepted : bool
+        Whether the refined coefficients were kept (they predict left-out trials better).
+    message : str
+        The verdict with its leave-one-trial-out figures.
+    segment_s : float
+        Shooting segment length, s.
+    covariance : {"ml", "fixed"}
+        How the residuals were weighted.
+    cost : float
+        Final weighted cost of the fit on all trials.
+    evaluations, fits : int
+        Residual evaluations and weighted fits (maximum-likelihood iterations) of that fit.
+    status : str
+        The optimiser's message.
+    budget_spent : bool
+        Whether the time budget stopped it.
+    held_out : mapping
+        Per left-out trial (``"index:name"``), its held-out cost ``{"start", "refined"}``.
+    start_summary : mapping
+        :meth:`IdentifiedCoefficients.summary` of the start.
+    """
+
+    accepted: bool
+    message: str
+    segment_s: float
+    covariance: str
+    cost: float
+    evaluations: int
+    fits: int
+    status: str
+    budget_spent: bool
+    held_out: Mapping[str, Mapping[str, float]]
+    start_summary: Mapping[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready, written as ``diagnostics["refinement"]`` of the JSON document."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, document: Mapping[str, Any]) -> RefinementSummary:
+        """Read back :meth:`to_dict`."""
+        return cls(**{f.name: document[f.name] for f in fields(cls)})
+
+
 @dataclass(frozen=True)
 class IdentifiedCoefficients:
     """The identified coefficients of a model with their provenance.
@@ -67,10 +208,15 @@ class IdentifiedCoefficients:
     method : str
     settings : Mapping[str, Any]
     diagnostics : Mapping[str, Any]
+        Facts of the regression (per equation) and its standard errors.
     ship : str
         Name of the ship the reference comes from.
     model : Model
         The term set and speed scaling the values belong to.
+    refinement : RefinementSummary or None
+        What the output-error refinement did, when one ran.
+    uncertainty : Uncertainty or None
+        The standard errors of a kept refinement (Gauss-Newton, with any bootstrap).
     """
 
     values: Mapping[str, float]
@@ -80,6 +226,8 @@ class IdentifiedCoefficients:
     diagnostics: Mapping[str, Any] = field(default_factory=dict)
     ship: str = ""
     model: Model = ABKOWITZ_40
+    refinement: RefinementSummary | None = None
+    uncertainty: Uncertainty | None = None
 
     def __post_init__(self) -> None:
         missing = [name for name in self.model.coefficient_names if name not in self.values]
@@ -104,11 +252,11 @@ class IdentifiedCoefficients:
             rows,
             columns=["name", "equation", "identified", "reference", "abs_error", "rel_error_pct"],
         ).set_index("name")
-        uncertainty = self.diagnostics.get("uncertainty")
-        if uncertainty:
-            frame["std_error"] = pd.Series(uncertainty["standard_error"], dtype=float)
-            frame["rel_std_error_pct"] = pd.Series(uncertainty["relative_error_pct"], dtype=float)
-            frame["undetermined"] = frame.index.isin(uncertainty["undetermined"])
+        if self.uncertainty is not None:
+            names = list(self.uncertainty.names)
+            frame["std_error"] = pd.Series(self.uncertainty.standard_error, index=names)
+            frame["rel_std_error_pct"] = pd.Series(self.uncertainty.relative_error_pct, index=names)
+            frame["undetermined"] = frame.index.isin(self.uncertainty.undetermined)
         regression = self.diagnostics.get("regression_uncertainty")
         if regression:
             frame["regression_std_error"] = pd.Series(regression["standard_error"], dtype=float)
@@ -133,10 +281,10 @@ class IdentifiedCoefficients:
         """Name -> ``"above 50 %"`` / ``"above 100 %"`` for every coefficient whose relative
         standard error (the larger of the regression's and the refinement's) exceeds a level
         of :data:`FLAG_LEVELS_PCT`; coefficients without a standard error are not flagged."""
-        sources = [
-            self.diagnostics.get(key, {}).get("relative_error_pct", {})
-            for key in ("regression_uncertainty", "uncertainty")
-        ]
+        sources = [self.diagnostics.get("regression_uncertainty", {}).get("relative_error_pct", {})]
+        if self.uncertainty is not None:
+            relative = self.uncertainty.relative_error_pct
+            sources.append(dict(zip(self.uncertainty.names, map(float, relative), strict=True)))
         flagged = {}
         for name in self.model.coefficient_names:
             known = [float(source[name]) for source in sources if source.get(name) is not None]
@@ -240,11 +388,20 @@ class IdentifiedCoefficients:
             "model": self.model.to_spec(),
             "method": self.method,
             "settings": dict(self.settings),
-            "diagnostics": dict(self.diagnostics),
+            "diagnostics": {**self.diagnostics, **self._typed_diagnostics()},
             "summary": self.summary(),
             "flags": self.flags(),
         }
         return json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n"
+
+    def _typed_diagnostics(self) -> dict[str, Any]:
+        """The refinement and uncertainty as the JSON document's diagnostics entries."""
+        typed: dict[str, Any] = {}
+        if self.refinement is not None:
+            typed["refinement"] = self.refinement.to_dict()
+        if self.uncertainty is not None:
+            typed["uncertainty"] = self.uncertainty.to_dict()
+        return typed
 
     def write_json(self, path: str | Path) -> None:
         """Write :meth:`to_json` to ``path``."""
@@ -258,14 +415,26 @@ class IdentifiedCoefficients:
         reference = {
             k: float(v) for k, v in (document.get("reference") or {}).items() if v is not None
         }
+        diagnostics = dict(document.get("diagnostics", {}))
+        refinement, uncertainty = (
+            diagnostics.pop("refinement", None),
+            diagnostics.pop("uncertainty", None),
+        )
+        model = model_from_spec(document.get("model", ABKOWITZ_40.name), str(path))
         return cls(
             values=values,
             reference=reference,
             method=document.get("method", ""),
             settings=document.get("settings", {}),
-            diagnostics=document.get("diagnostics", {}),
+            diagnostics=diagnostics,
             ship=document.get("ship", ""),
-            model=model_from_spec(document.get("model", ABKOWITZ_40.name), str(path)),
+            model=model,
+            refinement=None if refinement is None else RefinementSummary.from_dict(refinement),
+            uncertainty=(
+                None
+                if uncertainty is None
+                else Uncertainty.from_dict(uncertainty, model.vector(values, str(path)))
+            ),
         )
 
 

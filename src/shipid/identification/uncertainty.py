@@ -20,8 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import replace
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -36,78 +35,9 @@ from shipid.identification.output_error import (
     fit_output_error,
 )
 from shipid.identification.output_error.settings import DEFAULTS
-from shipid.identification.results import IdentifiedCoefficients
-from shipid.model import ABKOWITZ_40
+from shipid.identification.results import IdentifiedCoefficients, Uncertainty
 from shipid.ship import Ship
 from shipid.trial import Trial
-
-UNDETERMINED_PCT = 100.0
-"""Relative standard error (per cent) above which a coefficient is flagged undetermined."""
-
-
-@dataclass(frozen=True)
-class Uncertainty:
-    """Uncertainty of a model's coefficients (its vector order).
-
-    Attributes
-    ----------
-    values : ndarray, shape (40,)
-        The coefficients the errors refer to.
-    standard_error : ndarray, shape (40,)
-        Gauss-Newton standard errors (nondimensional, like the coefficients).
-    correlation : ndarray, shape (40, 40)
-    residual_variance : float
-        ``|r|^2 / (m - p)`` of the weighted residuals (about 1 if the noise levels are right).
-    bootstrap_low, bootstrap_high : ndarray, shape (40,), or None
-        Bootstrap percentile interval (see ``level``), when computed.
-    level : float
-        Coverage of the bootstrap interval (e.g. 0.95).
-    n_bootstrap : int
-        Bootstrap resamples used (0: none).
-    names : tuple of str
-        The coefficient names, in vector order.
-    """
-
-    values: NDArray[np.float64]
-    standard_error: NDArray[np.float64]
-    correlation: NDArray[np.float64]
-    residual_variance: float
-    bootstrap_low: NDArray[np.float64] | None = None
-    bootstrap_high: NDArray[np.float64] | None = None
-    level: float = 0.95
-    n_bootstrap: int = 0
-    names: tuple[str, ...] = ABKOWITZ_40.coefficient_names
-
-    @property
-    def relative_error_pct(self) -> NDArray[np.float64]:
-        """``100 standard_error / |value|``, shape (40,) (inf for a zero value)."""
-        with np.errstate(divide="ignore"):
-            return 100.0 * self.standard_error / np.abs(self.values)
-
-    @property
-    def undetermined(self) -> tuple[str, ...]:
-        """Names of the coefficients with relative standard error above 100 %."""
-        flagged = self.relative_error_pct > UNDETERMINED_PCT
-        return tuple(n for n, bad in zip(self.names, flagged, strict=True) if bad)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary, stored as ``diagnostics["uncertainty"]`` by :func:`attach`."""
-        document: dict[str, Any] = {
-            "standard_error": dict(zip(self.names, self.standard_error, strict=True)),
-            "relative_error_pct": dict(zip(self.names, self.relative_error_pct, strict=True)),
-            "undetermined": list(self.undetermined),
-            "undetermined_above_pct": UNDETERMINED_PCT,
-            "residual_variance": self.residual_variance,
-            "correlation": {"names": list(self.names), "matrix": self.correlation},
-            "n_bootstrap": self.n_bootstrap,
-        }
-        if self.bootstrap_low is not None and self.bootstrap_high is not None:
-            document["bootstrap"] = {
-                "level": self.level,
-                "low": dict(zip(self.names, self.bootstrap_low, strict=True)),
-                "high": dict(zip(self.names, self.bootstrap_high, strict=True)),
-            }
-        return document
 
 
 def gauss_newton(fit: OutputErrorFit) -> Uncertainty:
@@ -199,5 +129,6 @@ def with_bootstrap(
 
 
 def attach(result: IdentifiedCoefficients, uncertainty: Uncertainty) -> IdentifiedCoefficients:
-    """``result`` with ``diagnostics["uncertainty"]`` set (shown by its tables and JSON)."""
-    return replace(result, diagnostics={**result.diagnostics, "uncertainty": uncertainty.to_dict()})
+    """``result`` with its :attr:`~IdentifiedCoefficients.uncertainty` set (shown by its tables
+    and JSON)."""
+    return replace(result, uncertainty=uncertainty)

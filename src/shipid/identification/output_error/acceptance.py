@@ -30,7 +30,7 @@ from shipid.identification.output_error.fit import OutputErrorFit, fit_output_er
 from shipid.identification.output_error.noise import negative_log_likelihood
 from shipid.identification.output_error.problem import OutputErrorProblem
 from shipid.identification.output_error.settings import DEFAULTS, OutputErrorSettings
-from shipid.identification.results import IdentifiedCoefficients
+from shipid.identification.results import IdentifiedCoefficients, RefinementSummary
 from shipid.ship import Ship
 from shipid.trial import Trial
 
@@ -42,7 +42,7 @@ class Refinement:
     Attributes
     ----------
     result : IdentifiedCoefficients
-        The refined estimate if accepted, else the start; ``diagnostics["refinement"]`` tells.
+        The refined estimate if accepted, else the start; its ``refinement`` tells.
     accepted : bool
     message : str
         Why the refinement was kept or rejected (and whether the time budget ran out).
@@ -192,20 +192,19 @@ def _decide(
         f"refinement {verdict}: leave-one-trial-out held-out {what} {after:.6g} "
         f"against {before:.6g} for the start{budget}"
     )
-    info = {
-        "accepted": accepted,
-        "message": message,
-        "segment_s": settings.segment,
-        "covariance": settings.covariance,
-        "cost": fit.cost,
-        "evaluations": fit.n_evaluations,
-        "fits": fit.n_fits,
-        "status": fit.status,
-        "budget_spent": bool(budget),
-        "held_out": held_out,
-        "start_summary": start.summary(),
-    }
-    diagnostics = {**start.diagnostics, "refinement": info}
+    summary = RefinementSummary(
+        accepted=accepted,
+        message=message,
+        segment_s=settings.segment,
+        covariance=settings.covariance,
+        cost=fit.cost,
+        evaluations=fit.n_evaluations,
+        fits=fit.n_fits,
+        status=fit.status,
+        budget_spent=bool(budget),
+        held_out=held_out,
+        start_summary=start.summary(),
+    )
     if accepted:
         values = dict(zip(fit.names, map(float, fit.coefficients), strict=True))
         result_settings = {
@@ -218,8 +217,8 @@ def _decide(
             values=values,
             method=f"{start.method}+output-error",
             settings=result_settings,
-            diagnostics=diagnostics,
+            refinement=summary,
         )
     else:
-        result = replace(start, diagnostics=diagnostics)
+        result = replace(start, refinement=summary)
     return Refinement(result, accepted, message, fit, held_out)

@@ -462,8 +462,8 @@ def _gap(document: Document, overall: pd.DataFrame, improved: IdentifiedCoeffici
 
 def _improved_sentence(improved: IdentifiedCoefficients) -> str:
     """What the improved pipeline's regression gave and what its refinement made of it."""
-    refinement = improved.diagnostics.get("refinement", {})
-    start = refinement.get("start_summary", improved.summary())
+    refinement = improved.refinement
+    start = improved.summary() if refinement is None else refinement.start_summary
     end = improved.summary()
     text = (
         "With the same exact eps-SVR on smoothed accelerations (the improved pipeline's "
@@ -471,13 +471,14 @@ def _improved_sentence(improved: IdentifiedCoefficients) -> str:
         f"{percent_text(start['median_error_pct'])} and the worst "
         f"{percent_text(start['worst_error_pct'])} ({start['worst']}). "
     )
-    if refinement.get("accepted"):
+    if refinement is not None and refinement.accepted:
         return text + (
             "The output-error refinement then takes the median to "
             f"{percent_text(end['median_error_pct'])} and the worst to "
             f"{percent_text(end['worst_error_pct'])} ({end['worst']})."
         )
-    return text + f"The output-error refinement was not kept: {refinement.get('message', '')}."
+    reason = "" if refinement is None else refinement.message
+    return text + f"The output-error refinement was not kept: {reason}."
 
 
 _STUDY_COLUMNS = {
@@ -546,9 +547,9 @@ def _noisy_identification(
         "(coefficients/noisy_improved.json)."
     )
     frame = example.to_frame()
-    uncertainty = example.diagnostics.get("uncertainty")
+    uncertainty = None if example.uncertainty is None else example.uncertainty.to_dict()
     if not uncertainty:
-        reason = example.diagnostics.get("refinement", {}).get("message", "")
+        reason = "" if example.refinement is None else example.refinement.message
         document.paragraph(
             f"{where} Its refinement was not kept, so it carries no standard errors: {reason}"
         )
