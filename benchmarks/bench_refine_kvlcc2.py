@@ -19,7 +19,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from shipid.casestudy import load_case, run_case
+from shipid.jobs.casestudy import load_case, run_case
 
 from shipid.identification import (
     IdentifiedCoefficients,
