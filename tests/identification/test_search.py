@@ -5,6 +5,7 @@ import pytest
 
 from shipid.errors import InputError
 from shipid.identification import build_problem, search_hyperparameters
+from shipid.identification.fit import make_estimator
 from shipid.identification.search import held_out_score
 from shipid.terms import EQUATIONS
 from support import mariner, training_problem, training_trials
@@ -45,6 +46,11 @@ def test_scores_are_held_out_errors_and_parallel_runs_agree(result):
     X, y = problem.features["N"], problem.targets["N"]
     folds = held_out_score("svr", 1e3, 1e-6, X, y, problem.trial_index)
     assert folds.shape == (len(training_trials()),)
+    for trial in range(len(folds)):  # fold k holds out trial k, fitted on the others
+        held = problem.trial_index == trial
+        fitted = make_estimator("svr", 1e3, 1e-6).fit(X[~held], y[~held])
+        residual = y[held] - fitted.predict(X[held])
+        assert folds[trial] == pytest.approx(np.sqrt(np.mean(residual**2) / np.mean(y[held] ** 2)))
     row = found.table.query("equation == 'N' and C == 1e3 and epsilon == 1e-6").iloc[0]
     assert row["score"] == pytest.approx(folds.mean(), rel=1e-9)
     # a tube of 1e-6 (1 % of the targets) fits the held-out trials worse than none

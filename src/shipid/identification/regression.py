@@ -22,11 +22,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
@@ -105,6 +106,9 @@ class RegressionProblem:
     trial_names: tuple[str, ...]
     derivative: str
     model: Model = ABKOWITZ_40
+    _decompositions: dict[tuple[str, bool], tuple[NDArray, NDArray]] = field(
+        init=False, default_factory=dict, repr=False
+    )
 
     def select(self, trials: Sequence[int]) -> RegressionProblem:
         """The problem of some of its trials only (positions in :attr:`trial_names`), renumbered
@@ -128,10 +132,25 @@ class RegressionProblem:
     def condition_number(self, equation: str, scaled: bool = True) -> float:
         """2-norm condition number of one equation's matrix, its columns scaled to unit norm
         (``scaled``) or as they are."""
-        matrix = self.features[equation]
-        if scaled:
-            matrix = matrix / _column_norms(matrix)
-        return float(np.linalg.cond(matrix))
+        singular, _ = self._decomposition(equation, scaled)
+        return float(singular[0] / singular[-1]) if singular[-1] > 0 else math.inf
+
+    def _decomposition(
+        self, equation: str, scaled: bool
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Singular values and right singular vectors (``vt``) of one equation's matrix, its
+        columns scaled to unit norm (``scaled``) or as they are; computed once per problem
+        (every diagnostic uses them), on one BLAS thread (these thin SVDs run many times
+        slower when their threads compete with others on a busy machine)."""
+        key = (equation, scaled)
+        if key not in self._decompositions:
+            matrix = self.features[equation]
+            if scaled:
+                matrix = matrix / _column_norms(matrix)
+            with threadpool_limits(limits=1, user_api="blas"):
+                _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+            self._decompositions[key] = (singular, vt)
+        return self._decompositions[key]
 
     def variance_inflation(self, equation: str) -> dict[str, float]:
         """Each column's variance inflation factor, ``1 / (1 - R_j^2)``.
@@ -142,8 +161,7 @@ class RegressionProblem:
         variance of coefficient ``j``'s least-squares estimate, ``||x_j||^2 [(A'A)^-1]_jj``;
         ``inf`` for a column in the span of the others.
         """
-        matrix = self.features[equation] / _column_norms(self.features[equation])
-        _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+        singular, vt = self._decomposition(equation, scaled=True)
         with np.errstate(divide="ignore"):
             inverse_squares = np.where(singular > 0, 1 / singular**2, np.inf)
         vif = (vt**2 * inverse_squares[:, None]).sum(axis=0)
@@ -172,7 +190,7 @@ class RegressionProblem:
         norms = np.linalg.norm(matrix, axis=0)
         names = self.column_names[equation]
         zero = [name for name, norm in zip(names, norms, strict=True) if norm == 0]
-        _, singular, vt = np.linalg.svd(matrix / _column_norms(matrix), full_matrices=False)
+        singular, vt = self._decomposition(equation, scaled=True)
         weak = vt[singular < singular[0] / MAX_CONDITION]
         weight = np.max(np.abs(weak), axis=0) if len(weak) else np.zeros(len(names))
         order = np.argsort(-weight)
@@ -191,7 +209,7 @@ class RegressionProblem:
         residual = target - matrix @ np.array([values[name] for name in names])
         dof = max(len(target) - len(names), 1)
         variance = float(residual @ residual) / dof
-        _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+        singular, vt = self._decomposition(equation, scaled=False)
         tiny = singular <= singular[0] * np.finfo(float).eps * max(matrix.shape)
         inverse = np.where(tiny, np.inf, 1 / np.where(tiny, 1.0, singular) ** 2)
         with np.errstate(invalid="ignore"):  # 0 * inf for columns outside a null direction

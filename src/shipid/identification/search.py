@@ -2,7 +2,8 @@
 leave-one-manoeuvre-out cross-validation.
 
 For every equation and grid point the estimator is fitted on all trials but one and scored on
-the held-out trial (``sklearn.model_selection.LeaveOneGroupOut`` with the trial index as group).
+the held-out trial (the folds of ``sklearn.model_selection.LeaveOneGroupOut`` with the trial
+index as group, held out in increasing order).
 The score is the held-out *target* prediction error, the root mean square of
 ``y - X w`` over the held-out rows divided by the root mean square of its targets (so that
 manoeuvres of different severity weigh alike), averaged over the held-out trials; lower is
@@ -70,10 +71,10 @@ def held_out_score(
     groups: NDArray[np.int64],
 ) -> NDArray[np.float64]:
     """Normalised held-out RMS target error of each leave-one-group-out fold, shape (folds,)."""
-    from sklearn.model_selection import LeaveOneGroupOut
-
     scores = []
-    for train, test in LeaveOneGroupOut().split(X, y, groups):
+    for group in np.unique(groups):
+        test = groups == group
+        train = ~test
         estimator = make_estimator(method, C, epsilon).fit(X[train], y[train])
         residual = y[test] - estimator.predict(X[test])
         scores.append(np.sqrt(np.mean(residual**2) / np.mean(y[test] ** 2)))
