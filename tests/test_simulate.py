@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 from shipid import InputError, RudderSequence, Trial, Trials, Turning, ZigZag, simulate
 from shipid.dynamics import ship_parameters, state_derivative
 from shipid.model import model_from_spec
+from shipid.simulate import coarsest_step
 from shipid.terms import TERMS, kernel_tables
 
 rad = math.radians
@@ -81,6 +82,20 @@ def test_results_do_not_depend_on_the_step(mariner):
     fine = simulate(mariner, zigzag, duration=300, rate=2, max_step=0.01)
     assert np.max(np.abs(np.degrees(coarse.psi - fine.psi))) < 1e-3
     assert np.max(np.hypot(coarse.x - fine.x, coarse.y - fine.y)) < 1e-2
+
+
+def test_coarsest_step_keeps_the_heading_within_the_tolerance(mariner):
+    manoeuvres = [Turning(math.radians(35)), ZigZag(math.radians(20), math.radians(20))]
+    timing = {"duration": 120.0, "rate": 2.0}
+    loose = coarsest_step(mariner, manoeuvres, tolerance=math.radians(1e-3), **timing)
+    assert loose == 0.25  # RK4 at 0.25 s is within ~1e-4 deg on the Mariner
+    fine = [t.psi for t in simulate(mariner, manoeuvres, max_step=0.0125, **timing)]
+    coarse = [t.psi for t in simulate(mariner, manoeuvres, max_step=loose, **timing)]
+    assert np.degrees(np.max(np.abs(np.subtract(coarse, fine)))) <= 1e-3
+    # nothing meets an impossible tolerance: the smallest candidate
+    assert coarsest_step(mariner, manoeuvres, tolerance=1e-15, **timing) == 0.05
+    with pytest.raises(InputError, match="RK4 step"):
+        coarsest_step(mariner, manoeuvres, candidates=(0.1, -1.0), **timing)
 
 
 def test_sampling_columns_and_rudder_actuator(mariner):

@@ -68,7 +68,11 @@ def test_the_refinement_runs_after_the_regression(monkeypatch):
     with pytest.raises(InputError, match="bogus"):
         Pipeline.from_spec("svr:spline+bogus")
 
-    def oracle(start, trials, ship, *args):  # stands in for refine: the truth, not kept
+    steps = []
+
+    def oracle(start, trials, ship, regress, basis, settings, progress):
+        # stands in for refine: the truth, not kept
+        steps.append(settings.max_step)
         truth = IdentifiedCoefficients(values=dict(ship.coefficients), reference=start.reference)
         return Refinement(truth, accepted=False, message="oracle", fit=None, held_out={})
 
@@ -77,6 +81,7 @@ def test_the_refinement_runs_after_the_regression(monkeypatch):
     study = run_noise_study([0.02], [0], ["ols:central4", "ols:central4+refine"], settings=TINY)
     plain, refined = study.runs["coef_worst_pct"]
     assert plain > 1 and refined == 0
+    assert steps == [0.25]  # the coarsest RK4 step within 1e-3 deg on the clean trials
 
 
 @pytest.mark.parametrize("levels", [[-0.01], [math.nan], []])

@@ -196,6 +196,38 @@ def simulate(
     return trials[0] if single else Trials(trials)
 
 
+STEP_CANDIDATES: tuple[float, ...] = (0.25, 0.1, 0.05)
+"""RK4 steps (s) :func:`coarsest_step` chooses from, largest first; the last is the default."""
+
+
+def coarsest_step(
+    ship: Ship,
+    manoeuvres: Sequence[Manoeuvre],
+    *,
+    duration: float,
+    rate: float,
+    tolerance: float = math.radians(1e-3),
+    candidates: Sequence[float] = STEP_CANDIDATES,
+) -> float:
+    """The largest RK4 step of ``candidates`` (s) that simulates ``manoeuvres`` (with the
+    ship's coefficients, ``duration`` s at ``rate`` Hz) with the heading within ``tolerance``
+    (rad) of a run at a quarter of the smallest candidate; the smallest candidate if none
+    does.  Studies of noisy data so choose a step several times larger than the default
+    at no visible cost in accuracy (the RK4 heading error is ~1e-4 deg on the Mariner's
+    zig-zags at 0.25 s)."""
+    steps = sorted(positive(step, "RK4 step") for step in candidates)
+
+    def headings(step: float) -> NDArray[np.float64]:
+        trials = simulate(ship, list(manoeuvres), duration=duration, rate=rate, max_step=step)
+        return np.stack([trial.psi for trial in trials])
+
+    reference = headings(steps[0] / 4)
+    for step in reversed(steps[1:]):
+        if np.max(np.abs(headings(step) - reference)) <= tolerance:
+            return step
+    return steps[0]
+
+
 def simulate_sensitivities(
     ship: Ship,
     manoeuvres: Sequence[Manoeuvre],

@@ -34,7 +34,7 @@ import math
 import shutil
 import textwrap
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from shipid.errors import InputError
+from shipid.errors import InputError, positive
 from shipid.executor import Executor, task_key
 from shipid.files import atomic_output, staged_directory
 from shipid.identification import IdentifiedCoefficients
@@ -52,7 +52,7 @@ from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.model import Model
 from shipid.noise import NoiseModel
 from shipid.ship import Ship, load_ship
-from shipid.simulate import simulate
+from shipid.simulate import coarsest_step, simulate
 from shipid.terms import EQUATIONS
 from shipid.trial import Trial
 from shipid.validation import Validation, validate
@@ -74,16 +74,21 @@ HELD_OUT: tuple[Manoeuvre, ...] = (
 
 @dataclass(frozen=True)
 class StudySettings:
-    """Durations and sampling of the study's simulations (s, Hz) and its parallelism
-    (``n_jobs``: local processes of the default :class:`~shipid.executor.Executor`)."""
+    """Durations and sampling of the study's simulations (s, Hz), the heading accuracy of the
+    refinements' integration (``step_tolerance_deg``: their RK4 step is the largest of
+    :data:`shipid.simulate.STEP_CANDIDATES` that keeps the clean training trials' heading
+    within it, :func:`~shipid.simulate.coarsest_step`; noisy data need no finer) and the
+    parallelism (``n_jobs``: local processes of the default :class:`~shipid.executor.Executor`)."""
 
     training_duration: float = 300.0
     rate: float = 2.0
     turn_duration: float = 720.0
     zigzag_duration: float = 480.0
+    step_tolerance_deg: float = 1e-3
     n_jobs: int = 2
 
     def __post_init__(self) -> None:
+        positive(self.step_tolerance_deg, "step_tolerance_deg")
         Executor(n_jobs=self.n_jobs)  # validates n_jobs
 
     def simulation(self) -> dict[str, float]:
@@ -267,13 +272,15 @@ def _cell_grid(
 
 
 def _shared_inputs(ship: Ship, settings: StudySettings) -> tuple[Any, ...]:
-    """The arguments every cell shares: ship, clean training trials, major coefficients and
-    settings."""
-    clean = simulate(
-        ship, paper_training_set(), duration=settings.training_duration, rate=settings.rate
-    )
+    """The arguments every cell shares: ship, clean training trials, major coefficients,
+    settings and the refinements' RK4 step (s)."""
+    training = paper_training_set()
+    timing = {"duration": settings.training_duration, "rate": settings.rate}
+    clean = simulate(ship, training, **timing)
     assert isinstance(clean, list)
-    return ship, clean, major_coefficients(ship, clean), settings
+    tolerance = math.radians(settings.step_tolerance_deg)
+    step = coarsest_step(ship, training, tolerance=tolerance, **timing)
+    return ship, clean, major_coefficients(ship, clean), settings, step
 
 
 def cell_inputs(
@@ -386,13 +393,17 @@ def _run_cell(
     clean: Sequence[Trial],
     major: Sequence[str],
     settings: StudySettings,
+    step: float,
     level: float,
     seed: int,
     pipeline: Pipeline,
 ) -> tuple[dict[str, Any], IdentifiedCoefficients]:
-    """One method on one noisy copy of the training set: its score row and its result."""
+    """One method on one noisy copy of the training set: its score row and its result (a
+    refinement integrating at ``step`` s)."""
     noise = NoiseModel(relative=level)
     noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
+    if pipeline.refine is not None:
+        pipeline = replace(pipeline, refine=replace(pipeline.refine, max_step=step))
     result = pipeline.fit(noisy, ship, seed=seed)
     row = {"level": level, "seed": seed, "method": pipeline.label}
     return {**row, **_score(ship, result, major, settings)}, result
