@@ -219,6 +219,7 @@ def coarsest_step(
 
     def headings(step: float) -> NDArray[np.float64]:
         trials = simulate(ship, list(manoeuvres), duration=duration, rate=rate, max_step=step)
+        assert isinstance(trials, list)
         return np.stack([trial.psi for trial in trials])
 
     reference = headings(steps[0] / 4)

@@ -275,11 +275,11 @@ def _shared_inputs(ship: Ship, settings: StudySettings) -> tuple[Any, ...]:
     """The arguments every cell shares: ship, clean training trials, major coefficients,
     settings and the refinements' RK4 step (s)."""
     training = paper_training_set()
-    timing = {"duration": settings.training_duration, "rate": settings.rate}
-    clean = simulate(ship, training, **timing)
+    duration, rate = settings.training_duration, settings.rate
+    clean = simulate(ship, training, duration=duration, rate=rate)
     assert isinstance(clean, list)
     tolerance = math.radians(settings.step_tolerance_deg)
-    step = coarsest_step(ship, training, tolerance=tolerance, **timing)
+    step = coarsest_step(ship, training, duration=duration, rate=rate, tolerance=tolerance)
     return ship, clean, major_coefficients(ship, clean), settings, step
 
 
