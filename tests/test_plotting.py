@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from shipid import Turning, ZigZag, simulate
-from shipid.plotting import save_figures, trial_figure
+from shipid.executor import Executor
+from shipid.plotting import TrialFigure, save_figures, save_trial_figures, trial_figure
 
 
 @pytest.fixture(scope="module")
@@ -53,3 +54,13 @@ def test_save_figures_writes_each_format_and_returns_the_first(mariner, zigzags,
     assert first == tmp_path / "zigzag.png"
     assert first.read_bytes().startswith(b"\x89PNG")
     assert b"<svg" in (tmp_path / "zigzag.svg").read_bytes()[:1000]
+
+
+def test_trial_figures_saved_in_parallel_come_back_in_order(mariner, zigzags, tmp_path):
+    figures = [
+        TrialFigure(zigzags[:k], [f"run {i}" for i in range(k)], f"{k} runs", mariner, stem)
+        for k, stem in ((2, tmp_path / "b"), (1, tmp_path / "a"), (3, tmp_path / "c"))
+    ]
+    paths = save_trial_figures(figures, Executor(n_jobs=2))
+    assert paths == [tmp_path / "b.png", tmp_path / "a.png", tmp_path / "c.png"]
+    assert all(path.read_bytes().startswith(b"\x89PNG") for path in paths)

@@ -10,8 +10,9 @@ positive) when the ship is known.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -24,6 +25,9 @@ from matplotlib.figure import Figure
 from shipid.files import atomic_output
 from shipid.ship import Ship
 from shipid.trial import Trial
+
+if TYPE_CHECKING:
+    from shipid.executor import Executor
 
 _HULL = np.array([[1.0, 0.0], [0.6, 0.5], [-1.0, 0.5], [-1.0, -0.5], [0.6, -0.5], [1.0, 0.0]])
 """Outline of a ship in body axes (x forward, y starboard), scaled by half the length."""
@@ -177,6 +181,30 @@ def _difference_panels(
         position_ax.plot(trial.t[:n], distance, **style)
     heading_ax.set(ylabel="Δψ (deg)", title=f"(d) Heading minus that of {labels[0]}")
     position_ax.set(ylabel="distance (m)", title=f"(e) Distance from the track of {labels[0]}")
+
+
+@dataclass(frozen=True)
+class TrialFigure:
+    """A :func:`trial_figure` to be saved as ``stem.FORMAT`` for each of ``formats``."""
+
+    trials: Sequence[Trial]
+    labels: Sequence[str]
+    title: str
+    ship: Ship | None
+    stem: Path
+    formats: Sequence[str] = ("png",)
+
+    def save(self) -> Path:
+        """Draw and save the figure; the first path (:func:`save_figures`)."""
+        figure = trial_figure(self.trials, self.labels, title=self.title, ship=self.ship)
+        return save_figures(figure, self.stem, self.formats)
+
+
+def save_trial_figures(figures: Sequence[TrialFigure], executor: Executor) -> list[Path]:
+    """Save every figure, drawn in parallel on ``executor`` (matplotlib draws on one core;
+    a figure of five panels takes about a second); the first path of each, in order."""
+    paths: dict[int, Path] = dict(executor.run(TrialFigure.save, [(f,) for f in figures]))
+    return [paths[i] for i in range(len(figures))]
 
 
 def save_figures(fig: Figure, stem: str | Path, formats: Sequence[str] = ("png",)) -> Path:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from shipid.document import Document, fixed, markdown_table
+from shipid.executor import Executor
 from shipid.identification import IdentifiedCoefficients
 from shipid.identification.results import EQUATION_TITLES, TABLE_UNIT
 from shipid.imo import Assessment
@@ -23,7 +24,7 @@ from shipid.io.formats import UNITS
 from shipid.jobs.reproduce.settings import Settings
 from shipid.jobs.reproduce.tables import TABLES, published_error_consistent
 from shipid.manoeuvres import Manoeuvre
-from shipid.plotting import save_figures, trial_figure
+from shipid.plotting import TrialFigure, save_trial_figures
 from shipid.ship import Ship
 from shipid.validation import Validation
 
@@ -189,22 +190,21 @@ def _unseen_rows(unseen: Mapping[str, list[Validation]]) -> pd.DataFrame:
 
 
 def _unseen_figures(
-    folder: Path, ship: Ship, unseen: Mapping[str, list[Validation]], formats: Sequence[str]
+    folder: Path, ship: Ship, unseen: Mapping[str, list[Validation]], settings: Settings
 ) -> list[tuple[str, str]]:
-    figures = []
+    figures, names = [], []
     first = next(iter(unseen.values()))
     for i, reference in enumerate(first):
         trials = [reference.reference, *(runs[i].predicted for runs in unseen.values())]
         words = manoeuvre_name(reference.name)
-        figure = trial_figure(
-            trials,
-            ["PMM (true)", *unseen],
-            ship=ship,
-            title=f"{ship.name}: {words} (not in the training set)",
+        title = f"{ship.name}: {words} (not in the training set)"
+        stem = folder / f"generalisation_{reference.name}"
+        figures.append(
+            TrialFigure(trials, ["PMM (true)", *unseen], title, ship, stem, settings.figure_formats)
         )
-        path = save_figures(figure, folder / f"generalisation_{reference.name}", formats)
-        figures.append((f"figures/{path.name}", words))
-    return figures
+        names.append(words)
+    paths = save_trial_figures(figures, Executor(settings.n_jobs))
+    return [(f"figures/{path.name}", words) for path, words in zip(paths, names, strict=True)]
 
 
 def _criterion_name(name: str) -> str:
@@ -437,7 +437,7 @@ def _generalisation(
         f"{_listed(settings.unseen)}. Metric columns read PMM (true) → model."
     )
     document.table(_unseen_rows(unseen), "predictions of manoeuvres outside the training set")
-    figures = _unseen_figures(folder / "figures", ship, unseen, settings.figure_formats)
+    figures = _unseen_figures(folder / "figures", ship, unseen, settings)
     for path, words in figures:
         document.figure(
             path, f"the {words}, not in the training set: PMM (true) against the identified models"

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.document import Document
+from shipid.executor import Executor
 from shipid.files import staged_directory
 from shipid.identification import IdentifiedCoefficients, Pipeline, SearchSettings
 from shipid.imo import assess
@@ -33,7 +34,7 @@ from shipid.jobs.reproduce.report import manoeuvre_name, write_report
 from shipid.jobs.reproduce.settings import IMPROVED_METHOD, PAPER, Settings
 from shipid.jobs.reproduce.tables import TABLES, comparison_table, summary
 from shipid.manoeuvres import Turning, ZigZag
-from shipid.plotting import save_figures, trial_figure
+from shipid.plotting import TrialFigure, save_trial_figures
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.study import (
@@ -78,6 +79,7 @@ def noise_study(ship: Ship, settings: Settings, progress: Progress) -> StudyResu
         rate=settings.rate,
         turn_duration=settings.turn_duration,
         zigzag_duration=settings.zigzag_duration,
+        n_jobs=settings.n_jobs,
     )
     progress(
         f"noise study: {len(settings.study_methods)} methods x {settings.study_seeds} seeds"
@@ -113,19 +115,20 @@ def _training_figures(
     """fig1-3 (the zig-zags, as the paper) and fig4 (the turn): PMM against each pipeline."""
     zigzags = [m.label for m in settings.training if isinstance(m, ZigZag)]
     turns = [m.label for m in settings.training if isinstance(m, Turning)]
+    labels = zigzags + turns
     figures = []
-    for number, label in enumerate(zigzags + turns, start=1):
+    for number, label in enumerate(labels, start=1):
         runs = {
             name: next(v for v in results if v.name == label) for name, results in compared.items()
         }
         trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
-        labels = ["PMM (true)", *runs]
-        stem = f"fig{number}"
         title = f"{ship.name}: the {manoeuvre_name(label)} (training set)"
-        figure = trial_figure(trials, labels, title=title, ship=ship)
-        path = save_figures(figure, folder / stem, settings.figure_formats)
-        figures.append((f"figures/{path.name}", label))
-    return figures
+        stem = folder / f"fig{number}"
+        figures.append(
+            TrialFigure(trials, ["PMM (true)", *runs], title, ship, stem, settings.figure_formats)
+        )
+    paths = save_trial_figures(figures, Executor(settings.n_jobs))
+    return [(f"figures/{path.name}", label) for path, label in zip(paths, labels, strict=True)]
 
 
 def _validate_unseen(

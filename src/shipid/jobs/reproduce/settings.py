@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from shipid.errors import InputError
+from shipid.executor import Executor
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -57,6 +58,8 @@ class Settings:
     figure_formats : tuple of str
         File formats of every figure (``"png"``, ``"svg"``, ``"pdf"``); the first is the one
         the report shows.
+    n_jobs : int
+        Local worker processes of the noise study and of the figures (1: this process only).
     """
 
     training_duration: float = 300.0
@@ -73,8 +76,10 @@ class Settings:
         default_factory=lambda: tuple(generalisation_manoeuvres())
     )
     figure_formats: tuple[str, ...] = ("png",)
+    n_jobs: int = 2
 
     def __post_init__(self) -> None:
+        Executor(n_jobs=self.n_jobs)  # validates n_jobs
         unknown = sorted(set(self.figure_formats) - set(FIGURE_FORMATS))
         if not self.figure_formats or unknown:
             raise InputError(
