@@ -10,17 +10,32 @@ import functools
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
-from typing import ParamSpec, TypeVar
+from typing import Any, ParamSpec, TypeVar
 
 import typer
 from rich.console import Console
 from rich.progress import Progress
+from typer.core import TyperGroup, TyperOption
 
 from shipid.errors import InputError
+
+
+class Group(TyperGroup):
+    """A command group whose ``--help`` flag is ``False`` when not given (Typer leaves it
+    ``None``, and coerces ``None`` through pydantic, whose import cost every subcommand's
+    ``--help`` 0.2-0.4 s: the group parses its own options before the subcommand's)."""
+
+    def get_help_option(self, ctx: Any) -> TyperOption | None:
+        option = super().get_help_option(ctx)
+        if option is not None:
+            option.default = False
+        return option
+
 
 app = typer.Typer(
     name="shipid",
     help="Ship manoeuvring simulation and system identification (Abkowitz model).",
+    cls=Group,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     add_completion=False,

@@ -7,10 +7,10 @@ from typing import Annotated
 
 import typer
 
-from shipid.cli._app import app, console, reports_input_errors
+from shipid.cli._app import Group, app, console, reports_input_errors
 from shipid.errors import InputError
 
-study_app = typer.Typer(help="Studies over many simulated trials.", no_args_is_help=True)
+study_app = typer.Typer(help="Studies over many simulated trials.", cls=Group, no_args_is_help=True)
 app.add_typer(study_app, name="study")
 
 DEFAULT_METHODS = (

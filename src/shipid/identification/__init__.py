@@ -4,7 +4,8 @@ The data flow, one module per box::
 
     trials ──► derivatives (accelerations; state_estimation: the kalman smoother)
            ──► regression (features and targets, eqs. 9-15) ──► remedies (drift remedies)
-           ──► estimators (svr, svr-sklearn, ols, ridge, lad; search for C, epsilon)
+           ──► linear (svr, ols, lad in numpy) and estimators (their scikit-learn
+               estimators, svr-sklearn, ridge; search for C, epsilon)
            ──► results (coefficients, errors, tables, JSON)
            ──► output_error (refinement by output error, leave-one-out) ──► uncertainty
 
@@ -36,10 +37,22 @@ _EXPORTS = {
         "LeastSquares",
         "LinearEpsilonSVR",
         "SklearnSVR",
+    ),
+    "shipid.identification.fit": (
+        "METHODS",
+        "fit_equation",
+        "fit_problem",
+        "identify",
+        "make_estimator",
+    ),
+    "shipid.identification.linear": (
+        "LinearFit",
+        "fit_least_absolute_deviation",
+        "fit_least_squares",
+        "fit_svr",
         "standardise",
         "svr_objective",
     ),
-    "shipid.identification.fit": ("METHODS", "fit_problem", "identify", "make_estimator"),
     "shipid.identification.output_error": (
         "OutputErrorFit",
         "OutputErrorProblem",
@@ -97,10 +110,22 @@ if TYPE_CHECKING:
         LeastSquares,
         LinearEpsilonSVR,
         SklearnSVR,
+    )
+    from shipid.identification.fit import (
+        METHODS,
+        fit_equation,
+        fit_problem,
+        identify,
+        make_estimator,
+    )
+    from shipid.identification.linear import (
+        LinearFit,
+        fit_least_absolute_deviation,
+        fit_least_squares,
+        fit_svr,
         standardise,
         svr_objective,
     )
-    from shipid.identification.fit import METHODS, fit_problem, identify, make_estimator
     from shipid.identification.output_error import (
         OutputErrorFit,
         OutputErrorProblem,
@@ -157,6 +182,7 @@ __all__ = [
     "LeastAbsoluteDeviation",
     "LeastSquares",
     "LinearEpsilonSVR",
+    "LinearFit",
     "NoiseInjection",
     "OutputErrorFit",
     "OutputErrorProblem",
@@ -176,8 +202,12 @@ __all__ = [
     "build_problem",
     "derivative_estimator",
     "feature_matrix",
+    "fit_equation",
+    "fit_least_absolute_deviation",
+    "fit_least_squares",
     "fit_output_error",
     "fit_problem",
+    "fit_svr",
     "held_out_cost",
     "identify",
     "make_estimator",

@@ -21,12 +21,15 @@ the coefficients are scaled back on output.  How that interacts with C and epsil
   absolute stopping tolerance is meaningless.  It therefore solves eq. (20) on the standardised
   problem, with C as given and epsilon divided by the target scale (so that epsilon keeps the
   units of y); its regulariser acts on the standardised weights ``z``.
+
+The numerics of ``svr``, ``ols`` and ``lad`` are in :mod:`shipid.identification.linear` (no
+scikit-learn), which the identification calls directly; these classes validate their input
+and call it.
 """
 
 from __future__ import annotations
 
 import time
-import warnings
 from typing import Any
 
 import numpy as np
@@ -36,39 +39,24 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from shipid.errors import non_negative, positive
-from shipid.identification.svr_solver import solve_svr
+from shipid.identification.linear import (
+    LinearFit,
+    fit_least_absolute_deviation,
+    fit_least_squares,
+    fit_svr,
+    standardise,
+    svr_objective,
+)
 
-
-def standardise(
-    X: NDArray[np.float64], y: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], float]:
-    """Divide each column and the target by its root mean square (zero ones by 1).
-
-    Returns
-    -------
-    X_scaled : ndarray, shape (n, p)
-    y_scaled : ndarray, shape (n,)
-    column_scale : ndarray, shape (p,)
-    target_scale : float
-        ``X = X_scaled * column_scale`` and ``y = y_scaled * target_scale``.
-    """
-    column_scale = np.sqrt(np.mean(X * X, axis=0))
-    column_scale = np.where(column_scale > 0, column_scale, 1.0)
-    target_scale = float(np.sqrt(np.mean(y * y))) or 1.0
-    return X / column_scale, y / target_scale, column_scale, target_scale
-
-
-def svr_objective(
-    X: NDArray[np.float64],
-    y: NDArray[np.float64],
-    coef: NDArray[np.float64],
-    intercept: float,
-    C: float,
-    epsilon: float,
-) -> float:
-    """The objective of eq. (20), ``1/2 ||w||^2 + C sum max(0, |y_i - x_i w - b| - epsilon)``."""
-    residual = y - X @ coef - intercept
-    return float(0.5 * coef @ coef + C * np.maximum(np.abs(residual) - epsilon, 0.0).sum())
+__all__ = [
+    "CrossValidatedRidge",
+    "LeastAbsoluteDeviation",
+    "LeastSquares",
+    "LinearEpsilonSVR",
+    "SklearnSVR",
+    "standardise",
+    "svr_objective",
+]
 
 
 class _LinearRegressor(RegressorMixin, BaseEstimator):
@@ -76,6 +64,13 @@ class _LinearRegressor(RegressorMixin, BaseEstimator):
 
     def _validated(self, X: Any, y: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         return validate_data(self, X, y, y_numeric=True, dtype=np.float64)
+
+    def _store(self, fit: LinearFit) -> None:
+        """Keep a :class:`~shipid.identification.linear.LinearFit` as ``coef_``,
+        ``intercept_`` and ``fit_info_``."""
+        self.coef_ = fit.coef
+        self.intercept_ = fit.intercept
+        self.fit_info_ = fit.info
 
     def predict(self, X: Any) -> NDArray[np.float64]:
         """``X @ coef_ + intercept_``, shape (n,)."""
@@ -127,38 +122,24 @@ class LinearEpsilonSVR(_LinearRegressor):
         self.max_iter = max_iter
 
     def fit(self, X: Any, y: Any) -> LinearEpsilonSVR:
-        """Solve eq. (20) for ``X`` (n, p) and ``y`` (n,)."""
+        """Solve eq. (20) for ``X`` (n, p) and ``y`` (n,)
+        (:func:`~shipid.identification.linear.fit_svr`)."""
         X, y = self._validated(X, y)
-        positive(self.C, "C")
-        non_negative(self.epsilon, "epsilon")
-        started = time.perf_counter()
-        Xs, ys, column_scale, target_scale = standardise(X, y)
-        weights = target_scale / (self.C * column_scale**2)
-        if self.fit_intercept:
-            Xs = np.column_stack([Xs, np.ones(len(ys))])
-            weights = np.append(weights, 0.0)
-        solution = solve_svr(Xs, ys, weights, self.epsilon / target_scale, self.tol, self.max_iter)
-        scale = self.C * target_scale
-        p = X.shape[1]
-        self.coef_ = solution.z[:p] * target_scale / column_scale
-        self.intercept_ = float(solution.z[p] * target_scale) if self.fit_intercept else 0.0
-        self.objective_ = scale * solution.primal
-        self.duality_gap_ = scale * solution.gap
-        self.n_iter_ = solution.iterations
-        if not solution.converged:
-            warnings.warn(
-                f"LinearEpsilonSVR stopped after {solution.iterations} iterations with a "
-                f"relative optimality gap of {solution.gap / max(solution.primal, 1e-300):.2g}",
-                ConvergenceWarning,
-                stacklevel=2,
+        self._store(
+            fit_svr(
+                X,
+                y,
+                self.C,
+                self.epsilon,
+                self.fit_intercept,
+                self.tol,
+                self.max_iter,
+                warning=ConvergenceWarning,
             )
-        self.fit_info_ = {
-            "objective": self.objective_,
-            "duality_gap": self.duality_gap_,
-            "n_iter": self.n_iter_,
-            "converged": solution.converged,
-            "fit_time_s": time.perf_counter() - started,
-        }
+        )
+        self.objective_ = self.fit_info_["objective"]
+        self.duality_gap_ = self.fit_info_["duality_gap"]
+        self.n_iter_ = self.fit_info_["n_iter"]
         return self
 
 
@@ -228,12 +209,7 @@ class LeastSquares(_LinearRegressor):
     def fit(self, X: Any, y: Any) -> LeastSquares:
         """Minimise ``||y - X w - b||^2`` for ``X`` (n, p), ``y`` (n,)."""
         X, y = self._validated(X, y)
-        started = time.perf_counter()
-        design = np.column_stack([X, np.ones(len(y))]) if self.fit_intercept else X
-        solution, _, rank, _ = np.linalg.lstsq(design, y, rcond=None)
-        self.coef_ = solution[: X.shape[1]]
-        self.intercept_ = float(solution[-1]) if self.fit_intercept else 0.0
-        self.fit_info_ = {"rank": int(rank), "fit_time_s": time.perf_counter() - started}
+        self._store(fit_least_squares(X, y, self.fit_intercept))
         return self
 
 
@@ -274,13 +250,7 @@ class CrossValidatedRidge(_LinearRegressor):
 
 class LeastAbsoluteDeviation(_LinearRegressor):
     """Least absolute deviations, ``min sum |y_i - x_i w - b|``: eq. (20) with epsilon = 0 and
-    C -> infinity.
-
-    Solved as the dual linear program ``max y'beta`` subject to ``X'beta = 0`` (and
-    ``1'beta = 0`` with an intercept), ``-1 <= beta_i <= 1``, by HiGHS's dual simplex
-    (``scipy.optimize.linprog``) on standardised data; the weights are the equality rows'
-    multipliers.
-    """
+    C -> infinity (:func:`~shipid.identification.linear.fit_least_absolute_deviation`)."""
 
     def __init__(self, fit_intercept: bool = True) -> None:
         self.fit_intercept = fit_intercept
@@ -288,24 +258,5 @@ class LeastAbsoluteDeviation(_LinearRegressor):
     def fit(self, X: Any, y: Any) -> LeastAbsoluteDeviation:
         """Fit ``X`` (n, p), ``y`` (n,)."""
         X, y = self._validated(X, y)
-        started = time.perf_counter()
-        Xs, ys, column_scale, target_scale = standardise(X, y)
-        if self.fit_intercept:
-            Xs = np.column_stack([Xs, np.ones(len(ys))])
-        from scipy.optimize import linprog
-
-        result = linprog(
-            -ys, A_eq=Xs.T, b_eq=np.zeros(Xs.shape[1]), bounds=(-1, 1), method="highs-ds"
-        )
-        if result.status != 0:
-            raise RuntimeError(f"HiGHS failed on the least-absolute-deviation LP: {result.message}")
-        z = -result.eqlin.marginals
-        p = X.shape[1]
-        self.coef_ = z[:p] * target_scale / column_scale
-        self.intercept_ = float(z[p] * target_scale) if self.fit_intercept else 0.0
-        self.fit_info_ = {
-            "objective": float(np.abs(y - X @ self.coef_ - self.intercept_).sum()),
-            "n_iter": int(result.nit),
-            "fit_time_s": time.perf_counter() - started,
-        }
+        self._store(fit_least_absolute_deviation(X, y, self.fit_intercept))
         return self

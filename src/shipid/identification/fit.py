@@ -12,8 +12,17 @@ from collections.abc import Callable, Mapping, Sequence
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from shipid.errors import InputError, non_negative, positive
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator
+from shipid.identification.linear import (
+    LinearFit,
+    fit_least_absolute_deviation,
+    fit_least_squares,
+    fit_svr,
+)
 from shipid.identification.regression import RegressionProblem, build_problem
 from shipid.identification.remedies import Remedy, parse_remedy
 from shipid.ship import Ship
@@ -73,6 +82,33 @@ def make_estimator(method: str, C: float = 1e8, epsilon: float = 0.0) -> Regress
     return METHODS[method](C, epsilon)
 
 
+_DIRECT: dict[str, Callable[[NDArray[np.float64], NDArray[np.float64], float, float], LinearFit]]
+_DIRECT = {
+    "svr": lambda X, y, C, eps: fit_svr(X, y, C, eps, fit_intercept=False),
+    "ols": lambda X, y, C, eps: fit_least_squares(X, y, fit_intercept=False),
+    "lad": lambda X, y, C, eps: fit_least_absolute_deviation(X, y, fit_intercept=False),
+}
+"""The methods whose estimator only wraps a function of :mod:`~shipid.identification.linear`:
+that function, called with the estimator's settings."""
+
+
+def fit_equation(
+    method: str,
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    C: float = 1e8,
+    epsilon: float = 0.0,
+) -> LinearFit:
+    """Fit one equation, ``X`` (n, p) float, ``y`` (n,) float, as :func:`make_estimator`'s
+    estimator would; ``svr``, ``ols`` and ``lad`` without importing scikit-learn."""
+    check_settings(method, C, epsilon)
+    direct = _DIRECT.get(method)
+    if direct is not None:
+        return direct(X, y, C, epsilon)
+    estimator = make_estimator(method, C, epsilon).fit(X, y)
+    return LinearFit(estimator.coef_, estimator.intercept_, estimator.fit_info_)
+
+
 def fit_problem(
     problem: RegressionProblem,
     ship: Ship | None = None,
@@ -106,12 +142,15 @@ def fit_problem(
     values: dict[str, float] = {}
     diagnostics = problem.diagnostics()
     for equation in EQUATIONS:
-        estimator = make_estimator(
-            method, _per_equation(C, equation), _per_equation(epsilon, equation)
+        fitted = fit_equation(
+            method,
+            problem.features[equation],
+            problem.targets[equation],
+            _per_equation(C, equation),
+            _per_equation(epsilon, equation),
         )
-        estimator.fit(problem.features[equation], problem.targets[equation])
-        diagnostics[equation].update(estimator.fit_info_, intercept=estimator.intercept_)
-        values.update(zip(problem.column_names[equation], map(float, estimator.coef_), strict=True))
+        diagnostics[equation].update(fitted.info, intercept=fitted.intercept)
+        values.update(zip(problem.column_names[equation], map(float, fitted.coef), strict=True))
     values = expand(values)
     used = {
         "derivative": problem.derivative,

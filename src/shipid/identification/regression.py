@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -131,7 +132,8 @@ class RegressionProblem:
         matrix = self.features[equation]
         if scaled:
             matrix = matrix / _column_norms(matrix)
-        return float(np.linalg.cond(matrix))
+        with _one_blas_thread():
+            return float(np.linalg.cond(matrix))
 
     def variance_inflation(self, equation: str) -> dict[str, float]:
         """Each column's variance inflation factor, ``1 / (1 - R_j^2)``.
@@ -143,7 +145,8 @@ class RegressionProblem:
         ``inf`` for a column in the span of the others.
         """
         matrix = self.features[equation] / _column_norms(self.features[equation])
-        _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+        with _one_blas_thread():
+            _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
         with np.errstate(divide="ignore"):
             inverse_squares = np.where(singular > 0, 1 / singular**2, np.inf)
         vif = (vt**2 * inverse_squares[:, None]).sum(axis=0)
@@ -172,7 +175,8 @@ class RegressionProblem:
         norms = np.linalg.norm(matrix, axis=0)
         names = self.column_names[equation]
         zero = [name for name, norm in zip(names, norms, strict=True) if norm == 0]
-        _, singular, vt = np.linalg.svd(matrix / _column_norms(matrix), full_matrices=False)
+        with _one_blas_thread():
+            _, singular, vt = np.linalg.svd(matrix / _column_norms(matrix), full_matrices=False)
         weak = vt[singular < singular[0] / MAX_CONDITION]
         weight = np.max(np.abs(weak), axis=0) if len(weak) else np.zeros(len(names))
         order = np.argsort(-weight)
@@ -191,7 +195,8 @@ class RegressionProblem:
         residual = target - matrix @ np.array([values[name] for name in names])
         dof = max(len(target) - len(names), 1)
         variance = float(residual @ residual) / dof
-        _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
+        with _one_blas_thread():
+            _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
         tiny = singular <= singular[0] * np.finfo(float).eps * max(matrix.shape)
         inverse = np.where(tiny, np.inf, 1 / np.where(tiny, 1.0, singular) ** 2)
         with np.errstate(invalid="ignore"):  # 0 * inf for columns outside a null direction
@@ -203,6 +208,15 @@ MAX_CONDITION = 1e6
 """Largest condition number (unit-norm columns) of an equation's matrix taken as determined:
 beyond it a relative change of 1e-6 in the data (derivative errors alone are larger) can move
 the estimate along the weak direction by its own size."""
+
+
+def _one_blas_thread() -> AbstractContextManager[object]:
+    """One BLAS thread for the block: with the default threads the SVDs of these (n, p <= 16)
+    matrices ran 10-60x slower on a busy 2-core machine (1.5 s against 0.05 s for the 15 of
+    one ``shipid identify``)."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _column_norms(matrix: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -2,7 +2,7 @@
 leave-one-manoeuvre-out cross-validation.
 
 For every equation and grid point the estimator is fitted on all trials but one and scored on
-the held-out trial (``sklearn.model_selection.LeaveOneGroupOut`` with the trial index as group).
+the held-out trial (:func:`leave_one_group_out` with the trial index as group).
 The score is the held-out *target* prediction error, the root mean square of
 ``y - X w`` over the held-out rows divided by the root mean square of its targets (so that
 manoeuvres of different severity weigh alike), averaged over the held-out trials; lower is
@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.executor import Executor
-from shipid.identification.fit import SVR_METHODS, check_settings, make_estimator
+from shipid.identification.fit import SVR_METHODS, check_settings, fit_equation
 from shipid.identification.regression import RegressionProblem
 from shipid.terms import EQUATIONS
 
@@ -61,6 +61,17 @@ class SearchResult:
         return {eq: params["epsilon"] for eq, params in self.best.items()}
 
 
+def leave_one_group_out(
+    groups: NDArray[np.int64],
+) -> list[tuple[NDArray[np.intp], NDArray[np.intp]]]:
+    """``(train, test)`` row indices holding out each group in turn (in sorted group order),
+    as ``sklearn.model_selection.LeaveOneGroupOut().split`` gives them."""
+    return [
+        (np.flatnonzero(groups != group), np.flatnonzero(groups == group))
+        for group in np.unique(groups)
+    ]
+
+
 def held_out_score(
     method: str,
     C: float,
@@ -70,12 +81,10 @@ def held_out_score(
     groups: NDArray[np.int64],
 ) -> NDArray[np.float64]:
     """Normalised held-out RMS target error of each leave-one-group-out fold, shape (folds,)."""
-    from sklearn.model_selection import LeaveOneGroupOut
-
     scores = []
-    for train, test in LeaveOneGroupOut().split(X, y, groups):
-        estimator = make_estimator(method, C, epsilon).fit(X[train], y[train])
-        residual = y[test] - estimator.predict(X[test])
+    for train, test in leave_one_group_out(groups):
+        fitted = fit_equation(method, X[train], y[train], C, epsilon)
+        residual = y[test] - fitted.predict(X[test])
         scores.append(np.sqrt(np.mean(residual**2) / np.mean(y[test] ** 2)))
     return np.array(scores)
 
