@@ -118,3 +118,19 @@ def test_refinement_jacobian_matches_differences_of_its_residuals(mariner):
         reference = (4 * central(j, h / 2) - central(j, h)) / 3
         error = np.max(np.abs(exact[:, j] - reference)) / np.max(np.abs(reference))
         assert error < 1e-8, (j, error)
+
+
+def test_sensitivities_across_the_rudders_rate_limit_are_exact(mariner):
+    """With the Mariner's own rudder (rate clipped at 5 deg/s) the ramps end off the step
+    grid (after the execute at 3.01 s and every reversal): the kernel splits the step there,
+    so the RK4 map stays smooth and its derivative exact, the ramp's end moving with the
+    rudder angle at the order (the initial delta column) and with the reversal time."""
+    manoeuvres = [ZigZag(rad(20), rad(10), execute_time=3.01)]
+    _, sens = simulate_sensitivities(mariner, manoeuvres, initial=INITIAL, duration=60)
+    n_coef = len(COEFFICIENT_NAMES)
+    for j in [COEFFICIENT_NAMES.index("Nd"), COEFFICIENT_NAMES.index("Nr"), n_coef + 6]:
+        exact = sens[..., j] / STATE_SCALE
+        step = 1e-3 / np.max(np.abs(exact))
+        reference = richardson(mariner, manoeuvres, j, step) / STATE_SCALE
+        error = np.max(np.abs(exact - reference)) / np.max(np.abs(reference))
+        assert error < 1e-9, (j, error)

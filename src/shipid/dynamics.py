@@ -21,12 +21,13 @@ Units and conventions (SI and radians throughout):
   M = [[m22, m23], [m32, m33]] from :attr:`shipid.ship.Ship.mass_matrix`.
 * Rudder: the command is saturated at +/- max_angle; the actual angle follows it as a first
   order lag of time constant T whose rate is clipped at +/- max_rate.
-* Integration: classical RK4; rudder orders and zig-zag reversals split the step at their
-  exact time (see :func:`integrate_one`).
+* Integration: classical RK4; rudder orders, zig-zag reversals and the ends of the rudder's
+  rate-limited ramps split the step at their exact time (see :func:`integrate_one`).
 * Sensitivities (optional): the derivatives of the state with respect to the n_terms
   coefficients and the 7 initial states (columns in that order), propagated through the same
   RK4 stages (the exact derivative of the discrete map), including the zig-zag reversal time,
-  differentiated implicitly through its Hermite crossing equation.
+  differentiated implicitly through its Hermite crossing equation, and the ramp's end time,
+  which moves with the rudder angle at its order.
 
 Reference: Chislett & Strom-Tejsen (1965); Fossen's Marine Systems Simulator, ``mariner.m``.
 """
@@ -483,8 +484,9 @@ def integrate_one(
     derivatives with respect to the coefficients and the initial state there (P = 7: to the
     initial state only; P = 0: none).
 
-    Rudder orders (schedule knots, the zig-zag execute) and the zig-zag reversals split the
-    RK4 step at their exact times, so results do not depend on where the steps fall.
+    Rudder orders (schedule knots, the zig-zag execute), the zig-zag reversals and the ends of
+    the rudder's rate-limited ramps (:func:`_ramp_end`; held commands only) split the RK4 step
+    at their exact times, so results do not depend on where the steps fall.
     """
     n_out, n_sens = out.shape[0], sens_out.shape[2]
     y = (initial[0], initial[1], initial[2], initial[3], initial[4], initial[5], initial[6])
@@ -497,6 +499,8 @@ def integrate_one(
     nodes, term_node = _model(coef, powers, equation)
     terms, par = (term_node, equation), _parameters(params)
     work = _work(nodes.shape[0], n_sens)
+    held = kind == ZIGZAG or interpolation == HOLD  # commands constant between orders
+    ramp_command, ramp_end, ramp_sens = math.nan, math.inf, np.zeros(n_sens)
     j = -1  # schedule segment: last knot at or before the current time
     zz_started, zz_command, zz_sign, zz_target = False, 0.0, zz_direction, 0.0
     total_steps = (n_out - 1) * stride
@@ -530,11 +534,25 @@ def integrate_one(
             if kind == ZIGZAG and not zz_started and t_a >= execute_time - _TIME_TOLERANCE:
                 zz_started, zz_command = True, zz_rudder
                 zz_target = _zigzag_target(y, sens, zz_reference, zz_sign, zz_heading, target_sens)
+            if held:
+                ordered = (
+                    zz_command
+                    if kind == ZIGZAG
+                    else _segment_command(t_a, j, knot_time, knot_value, n_knots, interpolation)
+                )
+                if ordered != ramp_command:  # an order (or the start): a ramp may begin
+                    ramp_command = ordered
+                    ramp_end, slope = _ramp_end(t_a, ordered, y[6], par)
+                    for p in range(n_sens):
+                        ramp_sens[p] = start_time_sens[p] + slope * sens[6, p]
             t_b = t_end
             if j + 1 < n_knots and knot_time[j + 1] < t_b - _TIME_TOLERANCE:
                 t_b = knot_time[j + 1]
             if kind == ZIGZAG and not zz_started and execute_time < t_b - _TIME_TOLERANCE:
                 t_b = execute_time
+            at_ramp_end = t_a + _TIME_TOLERANCE < ramp_end < t_b - _TIME_TOLERANCE
+            if at_ramp_end:
+                t_b = ramp_end
             command = (
                 (zz_command, zz_command, zz_command)
                 if kind == ZIGZAG
@@ -543,8 +561,8 @@ def integrate_one(
             saved = y
             if n_sens:
                 saved_sens[:] = sens
-            for p in range(n_sens):  # t_b is fixed
-                step_sens[p] = -start_time_sens[p]
+            for p in range(n_sens):  # t_b is fixed, or the ramp's end
+                step_sens[p] = (ramp_sens[p] if at_ramp_end else 0.0) - start_time_sens[p]
             y, stages, rates = _rk4_states(saved, t_b - t_a, command, nodes, par)
             if n_sens:
                 _rk4_sensitivities(
@@ -581,8 +599,28 @@ def integrate_one(
                 zz_target += 2.0 * zz_sign * zz_heading
             else:
                 for p in range(n_sens):
-                    start_time_sens[p] = 0.0
+                    start_time_sens[p] = ramp_sens[p] if at_ramp_end else 0.0
+                if at_ramp_end:
+                    ramp_end = math.inf
             t_a = t_b
+
+
+@njit(cache=True, error_model="numpy")
+def _ramp_end(t, command, delta, p):
+    """When a rudder at ``delta`` (rad) given ``command`` (rad) at ``t`` (s) stops ramping at
+    its rate limit (s; inf if it starts within the lag's linear band ``T * max_rate``), and the
+    derivative of that time with respect to ``delta`` (s/rad); ``p`` from :func:`_parameters`.
+
+    The ramp ends ``(|command - delta| - T max_rate) / max_rate`` after the order
+    (:func:`shipid.identification.rudder.actuator_response`); the rudder angle has a kink there
+    (its rate turns from constant to exponentially decaying), where RK4 loses its order.
+    """
+    max_angle, max_rate, time_constant = p[7], p[8], p[9]
+    error = min(max(command, -max_angle), max_angle) - delta
+    excess = abs(error) - time_constant * max_rate
+    if excess <= 0.0:
+        return math.inf, 0.0
+    return t + excess / max_rate, -math.copysign(1.0, error) / max_rate
 
 
 @njit(cache=True, error_model="numpy")
