@@ -27,7 +27,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
 from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
@@ -142,6 +141,8 @@ class RegressionProblem:
         columns scaled to unit norm (``scaled``) or as they are; computed once per problem
         (every diagnostic uses them), on one BLAS thread (these thin SVDs run many times
         slower when their threads compete with others on a busy machine)."""
+        from threadpoolctl import threadpool_limits
+
         key = (equation, scaled)
         if key not in self._decompositions:
             matrix = self.features[equation]
