@@ -3,8 +3,9 @@
 :func:`fit_output_error` minimises the weighted residuals of an
 :class:`~shipid.identification.output_error.problem.OutputErrorProblem` over the coefficients
 (or the free parameters ``z`` of tied coefficients ``basis @ z``) and the segment initial
-states, with :func:`scipy.optimize.least_squares` (trust region reflective, ``x_scale`` the
-coefficient magnitudes and the channel noise levels, the exact Jacobian of the problem).
+states, with the block Levenberg-Marquardt of :mod:`.solver` (the segment states eliminated
+per block, the unknowns scaled by the coefficient magnitudes and the channel noise levels,
+the exact Jacobian of the problem).
 
 With ``covariance = "ml"`` (Maine & Iliff's output-error method) the weights are iterated: the
 first come from the *start* model's residuals after fitting the segment initial states alone;
@@ -19,19 +20,18 @@ are reported non-finite to the optimiser); only a diverging start is an error.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import OptimizeResult, least_squares
 from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
 from shipid.identification.output_error.noise import ml_sigma
 from shipid.identification.output_error.problem import N_FREE_STATES, Diverged, OutputErrorProblem
+from shipid.identification.output_error.solver import BlockJacobian, Solution, levenberg_marquardt
 
 _COEFFICIENT_FLOOR = 1e-6  # smallest x_scale of a coefficient (nondimensional)
 
@@ -50,8 +50,9 @@ class OutputErrorFit:
         Fitted segment initial states ``[du, v, r, x, y, psi]`` (SI units).
     residuals : ndarray, shape (m,)
         Weighted residuals at the solution (dimensionless), weighted by ``sigma``.
-    jacobian : ndarray, shape (m, p + 6 n_segments)
-        d residuals / d ``[z, states]`` at the solution.
+    blocks : BlockJacobian
+        d residuals / d ``[z, states]`` at the solution, in block form (:attr:`jacobian`:
+        dense, shape (m, p + 6 n_segments)).
     cost : float
         Half the sum of squared residuals.
     n_evaluations : int
@@ -74,7 +75,7 @@ class OutputErrorFit:
     basis: NDArray[np.float64]
     states: NDArray[np.float64]
     residuals: NDArray[np.float64]
-    jacobian: NDArray[np.float64]
+    blocks: BlockJacobian
     cost: float
     n_evaluations: int
     status: str
@@ -84,6 +85,11 @@ class OutputErrorFit:
     n_fits: int = 1
     budget_spent: bool = False
 
+    @property
+    def jacobian(self) -> NDArray[np.float64]:
+        """d residuals / d ``[z, states]`` at the solution, dense, shape (m, p + 6 n_segments)."""
+        return self.blocks.dense()
+
 
 class _Objective:
     """Residuals and Jacobian of an :class:`OutputErrorProblem` in the unknowns
@@ -91,9 +97,9 @@ class _Objective:
     stay at ``base`` and only the states are unknown.
 
     A simulation that diverges at the first point raises :class:`Diverged`; later (a trial
-    step of the optimiser) it gives non-finite residuals, which the optimiser rejects.  Past
-    the ``deadline`` (:func:`time.monotonic`), an evaluation raises :class:`_Spent` once the
-    optimiser has accepted a point (:attr:`accepted`: the point, its residuals, Jacobian).
+    step of the optimiser) it gives non-finite residuals, which the optimiser rejects.  The
+    sensitivities of the last Jacobian are kept (:attr:`known`, with its point): they do not
+    depend on the weights, so a reweighted problem starts from them (``known``).
     """
 
     def __init__(
@@ -101,18 +107,15 @@ class _Objective:
         problem: OutputErrorProblem,
         base: NDArray[np.float64],
         basis: NDArray[np.float64] | None,
-        deadline: float | None = None,
+        known: tuple[NDArray, NDArray] | None = None,
     ) -> None:
         self.problem = problem
         self.base = base
         self.basis = basis
-        self.deadline = deadline
         self.n_coef = 0 if basis is None else basis.shape[1]
         self.size = 0  # residuals of a successful evaluation (0: none yet)
-        self.evaluations = 0
         self.last = np.empty(0)
-        self.last_residuals = np.empty(0)
-        self.accepted: tuple[NDArray, NDArray, NDArray] | None = None
+        self.known = known
 
     def split(self, theta: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         coefficients = self.base if self.basis is None else self.basis @ theta[: self.n_coef]
@@ -120,10 +123,6 @@ class _Objective:
         return coefficients, states
 
     def residuals(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-        spent = self.deadline is not None and time.monotonic() > self.deadline
-        if spent and self.accepted is not None:
-            raise _Spent
-        self.evaluations += 1
         self.last = theta
         coefficients, states = self.split(theta)
         try:
@@ -134,21 +133,21 @@ class _Objective:
             return np.full(self.size, np.nan)
         found = self.problem.residuals(simulated[0], states)
         self.size = len(found)
-        self.last_residuals = found
         return found
 
+    def blocks(self, theta: NDArray[np.float64]) -> BlockJacobian:
+        """Exact (the discrete model's forward sensitivities), every segment in one pass."""
+        if self.known is not None and np.array_equal(self.known[0], theta):
+            sens = self.known[1]
+        else:
+            coefficients, states = self.split(theta)
+            sens = self.problem.sensitivities(coefficients, states, self.basis is None)[1]
+            self.known = (np.array(theta), sens)
+        return self.problem.residual_jacobian(sens, self.basis)
+
     def jacobian(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Exact (the discrete model's forward sensitivities), every segment in one pass.
-        The optimiser asks for it at each accepted point, just after its residuals."""
-        coefficients, states = self.split(theta)
-        _, sens = self.problem.sensitivities(coefficients, states, self.basis is None)
-        jac = self.problem.residual_jacobian(sens, self.basis)
-        self.accepted = (np.array(theta), self.last_residuals, jac)
-        return jac
-
-
-class _Spent(Exception):
-    """The time budget of a fit ran out."""
+        """:meth:`blocks` as a dense array, shape (m, len(theta))."""
+        return self.blocks(theta).dense()
 
 
 def fit_output_error(
@@ -191,22 +190,24 @@ def fit_output_error(
     )
     states = problem.measured_states().ravel()
     settings = problem.settings
-    fits: list[tuple[OutputErrorProblem, Any, bool]] = []
-    # one BLAS thread: the SVDs of the tall Jacobian run ~40x slower with oversubscribed
-    # threads here, and a single thread keeps the result bit-for-bit reproducible
+    fits: list[tuple[OutputErrorProblem, Solution]] = []
+    # one BLAS thread: the small dense solves gain nothing from threads, and a single thread
+    # keeps the result bit-for-bit reproducible
     with threadpool_limits(limits=1, user_api="blas"):
         rounds = 1
         if settings.covariance == "ml" and not problem.fixed.all():
-            found, spent = _fit_once(start, problem, None, states, z0, deadline)
-            fits.append((problem, found, spent))
+            found = _fit_once(start, _Objective(problem, start, None), states, z0, deadline)
+            fits.append((problem, found))
             problem = _reweighted(problem, found.fun)
             states, rounds = found.x, settings.ml_iterations
         theta = np.concatenate([z0, states])
+        known = None
         for k in range(rounds):
-            found, spent = _fit_once(start, problem, basis, theta, z0, deadline)
-            fits.append((problem, found, spent))
-            theta = found.x
-            if spent or k == rounds - 1:
+            objective = _Objective(problem, start, basis, known)
+            found = _fit_once(start, objective, theta, z0, deadline)
+            fits.append((problem, found))
+            theta, known = found.x, objective.known
+            if found.spent or k == rounds - 1:
                 break
             following = _reweighted(problem, found.fun)
             change = np.max(np.abs(following.sigma / problem.sigma - 1.0))
@@ -224,68 +225,52 @@ def _reweighted(problem: OutputErrorProblem, residuals: NDArray[np.float64]) -> 
 
 def _fit_once(
     start: NDArray[np.float64],
-    problem: OutputErrorProblem,
-    basis: NDArray[np.float64] | None,
+    objective: _Objective,
     theta0: NDArray[np.float64],
     z0: NDArray[np.float64],
     deadline: float | None,
-) -> tuple[Any, bool]:
+) -> Solution:
     """One least-squares fit from ``theta0`` (``[z, states]``, or the states alone without a
-    basis) with the problem's weights fixed; the result and whether the deadline stopped it."""
-    objective = _Objective(problem, start, basis, deadline)
-    coef_scale = np.maximum(np.abs(z0), _COEFFICIENT_FLOOR) if basis is not None else z0[:0]
+    basis) with the problem's weights fixed."""
+    problem = objective.problem
+    coef_scale = np.maximum(np.abs(z0), _COEFFICIENT_FLOOR) if objective.n_coef else z0[:0]
     scale = np.concatenate([coef_scale, problem.state_scale().ravel()])
     try:
-        found = least_squares(
+        return levenberg_marquardt(
             objective.residuals,
+            objective.blocks,
             theta0,
-            jac=objective.jacobian,
-            method="trf",
-            x_scale=scale,
-            ftol=1e-12,
-            xtol=1e-12,
-            gtol=1e-12,
+            scale,
             max_nfev=problem.settings.max_evaluations,
+            deadline=deadline,
         )
     except Diverged as error:
         moved = objective.split(objective.last)[0]
         names = problem.ship.model.coefficient_names
         raise InputError(f"{error}; {_most_changed(start, moved, names)}") from None
-    except _Spent:
-        assert objective.accepted is not None
-        x, fun, jac = objective.accepted
-        cost = 0.5 * float(fun @ fun)
-        message = "stopped at the best point so far"
-        found = OptimizeResult(
-            x=x, fun=fun, jac=jac, cost=cost, nfev=objective.evaluations, message=message
-        )
-        return found, True
-    return found, False
 
 
 def _result(
     start: NDArray[np.float64],
     basis: NDArray[np.float64] | None,
-    fits: list[tuple[OutputErrorProblem, Any, bool]],
+    fits: list[tuple[OutputErrorProblem, Solution]],
 ) -> OutputErrorFit:
-    problem, found, spent = fits[-1]
-    objective = _Objective(problem, start, basis)
-    coefficients, states = objective.split(found.x)
-    status = str(found.message) + ("; time budget spent" if spent else "")
+    problem, found = fits[-1]
+    coefficients, states = _Objective(problem, start, basis).split(found.x)
     return OutputErrorFit(
         coefficients=np.array(coefficients),
         basis=np.eye(len(start), 0) if basis is None else basis,
         states=states,
         residuals=found.fun,
-        jacobian=found.jac,
-        cost=float(found.cost),
-        n_evaluations=sum(int(f.nfev) for _, f, _ in fits),
-        status=status,
+        blocks=found.jac,
+        cost=found.cost,
+        n_evaluations=sum(f.nfev for _, f in fits),
+        status=found.message + ("; time budget spent" if found.spent else ""),
         names=problem.ship.model.coefficient_names,
         sigma=problem.sigma,
         mse=problem.channel_mse(found.fun),
         n_fits=len(fits),
-        budget_spent=spent,
+        budget_spent=found.spent,
     )
 
 

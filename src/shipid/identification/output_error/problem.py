@@ -28,6 +28,7 @@ from shipid.errors import InputError
 from shipid.identification.output_error.noise import sigma_floor, start_sigma
 from shipid.identification.output_error.settings import DEFAULTS, OutputErrorSettings
 from shipid.identification.output_error.shooting import make_segments
+from shipid.identification.output_error.solver import BlockJacobian, SegmentBlock
 from shipid.noise import MOTION
 from shipid.ship import Ship
 from shipid.simulate import initial_state, simulate, simulate_sensitivities
@@ -40,8 +41,8 @@ STATE_OF_CHANNEL = (3, 4, 5, 0, 1, 2)
 N_FREE_STATES = len(MOTION)
 """Unknown initial states per segment: ``[du, v, r, x, y, psi]``."""
 
-MAX_JACOBIAN_BYTES = 5e8
-"""Largest dense Jacobian a problem may need (the optimiser takes its SVD, a few copies)."""
+MAX_JACOBIAN_BYTES = 1e9
+"""Largest memory the sensitivities and the block Jacobian of one evaluation may take."""
 
 
 class Diverged(Exception):
@@ -112,16 +113,18 @@ class OutputErrorProblem:
         return len(self.segments)
 
     def _check_size(self) -> None:
-        """Raise :class:`InputError` if the dense Jacobian exceeds :data:`MAX_JACOBIAN_BYTES`."""
+        """Raise :class:`InputError` if the sensitivities and the block Jacobian of one
+        evaluation exceed :data:`MAX_JACOBIAN_BYTES`."""
         rows = sum(s.n_simulated for s in self.segments) * N_FREE_STATES
-        columns = self.ship.model.n_coefficients + self.n_segments * N_FREE_STATES
-        size = 8.0 * rows * columns
+        n_coef = self.ship.model.n_coefficients
+        padded = self.n_segments * max(s.n_simulated for s in self.segments)
+        size = 8.0 * (padded * (N_FREE_STATES + 1) * (n_coef + 7) + rows * (n_coef + 6))
         if size > MAX_JACOBIAN_BYTES:
             raise InputError(
                 f"output-error refinement of {len(self.trials)} trials ({rows // 6} samples, "
-                f"{self.n_segments} segments) needs a {size / 1e9:.1f} GB Jacobian (at most "
-                f"{MAX_JACOBIAN_BYTES / 1e9:g} GB): resample the trials to a lower rate "
-                "(shipid resample) or use longer segments"
+                f"{self.n_segments} segments) needs {size / 1e9:.1f} GB of sensitivities (at "
+                f"most {MAX_JACOBIAN_BYTES / 1e9:g} GB): resample the trials to a lower rate "
+                "(shipid resample)"
             )
 
     def with_sigma(self, sigma: NDArray[np.float64]) -> OutputErrorProblem:
@@ -268,30 +271,29 @@ class OutputErrorProblem:
 
     def residual_jacobian(
         self, sens: NDArray[np.float64], basis: NDArray[np.float64] | None
-    ) -> NDArray[np.float64]:
+    ) -> BlockJacobian:
         """d :meth:`residuals` / d ``[z, states]`` from :meth:`sensitivities` ``sens``, the
-        coefficients being ``basis @ z`` (no coefficient columns when ``basis`` is None)."""
+        coefficients being ``basis @ z`` (no coefficient columns when ``basis`` is None), in
+        block form: each segment's rows, and its continuity defect's link to the next state."""
         n_coef = 0 if basis is None else basis.shape[1]
-        counts = [(s.stop - s.start + int(s.boundary)) * N_FREE_STATES for s in self.segments]
-        jac = np.zeros((sum(counts), n_coef + self.n_segments * N_FREE_STATES))
+        blocks = []
         first = 0
-        for j, (seg, count) in enumerate(zip(self.segments, counts, strict=True)):
+        for j, seg in enumerate(self.segments):
             sigma = self.sigma[seg.trial]
-            weighted = sens[j, : count // N_FREE_STATES] / sigma[None, :, None]
+            count = seg.n_simulated * N_FREE_STATES
+            weighted = sens[j, : seg.n_simulated] / sigma[None, :, None]
             if seg.boundary:
                 weighted[-1] *= self.continuity
             weighted = weighted.reshape(count, -1)
-            rows = slice(first, first + count)
-            if basis is not None:
-                jac[rows, :n_coef] = weighted[:, : basis.shape[0]] @ basis
-            own = n_coef + j * N_FREE_STATES
-            jac[rows, own : own + N_FREE_STATES] = weighted[:, -N_FREE_STATES:]
+            own = weighted[:, -N_FREE_STATES:]
+            columns = [weighted[:, : basis.shape[0]] @ basis] if basis is not None else []
+            link = None
             if seg.boundary:  # the defect's term in the next segment's initial state
-                defect = first + count - N_FREE_STATES + np.arange(N_FREE_STATES)
-                column = own + N_FREE_STATES + np.array(STATE_OF_CHANNEL)
-                jac[defect, column] = -self.continuity / sigma
+                link = np.zeros((N_FREE_STATES, N_FREE_STATES))
+                link[np.arange(N_FREE_STATES), list(STATE_OF_CHANNEL)] = -self.continuity / sigma
+            blocks.append(SegmentBlock(first, np.hstack([*columns, own]), link))
             first += count
-        return jac
+        return BlockJacobian(n_coef, tuple(blocks))
 
 
 def _groups(ships: Sequence[Ship]) -> list[tuple[Ship, list[int]]]:
