@@ -47,10 +47,13 @@ def errors(comparison: MeasuredComparison) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=Path("../shared/data/kvlcc2"))
-    parser.add_argument("--rate", type=float, default=0.5, help="Hz of the refined records")
+    parser.add_argument("--rate", type=float, default=0.0, help="Hz (0: the records' rate)")
     parser.add_argument("--segment", type=float, default=200.0)
-    parser.add_argument("--budget", type=float, default=600.0, help="s for the refinement")
+    parser.add_argument("--budget", type=float, default=None, help="s for the refinement")
     parser.add_argument("--covariance", default="ml")
+    parser.add_argument("--max-step", type=float, default=0.05, help="RK4 step, s")
+    parser.add_argument("--max-evaluations", type=int, default=60)
+    parser.add_argument("--ml-iterations", type=int, default=3)
     args = parser.parse_args()
     case = load_case("kvlcc2")
     began = time.perf_counter()
@@ -70,8 +73,11 @@ def main() -> None:
         covariance=args.covariance,
         approach_speed="trial",
         time_budget=args.budget,
+        max_step=args.max_step,
+        max_evaluations=args.max_evaluations,
+        ml_iterations=args.ml_iterations,
     )
-    resampled = [t.resample(args.rate) for t in training]
+    resampled = [t.resample(args.rate) for t in training] if args.rate else training
     began = time.perf_counter()
 
     def progress(done: int, total: int) -> None:

@@ -66,3 +66,14 @@ def test_block_solver_reaches_the_dense_trust_region_solution(small):
     assert found.cost == pytest.approx(dense.cost, rel=1e-6, abs=1e-12)
     np.testing.assert_allclose(found.x[: objective.n_coef], dense.x[: objective.n_coef], rtol=1e-9)
     np.testing.assert_allclose(found.x, dense.x, rtol=0, atol=1e-9 * np.max(np.abs(dense.x)))
+
+
+def test_compressed_jacobian_keeps_the_normal_matrix(small):
+    objective, theta, _ = small
+    blocks = objective.blocks(theta)
+    dense, compressed = blocks.dense(), blocks.compressed()
+    assert compressed.shape[1] == dense.shape[1] and len(compressed) < len(dense) / 4
+    normal = dense.T @ dense
+    np.testing.assert_allclose(
+        compressed.T @ compressed, normal, rtol=0, atol=1e-12 * np.max(np.abs(normal))
+    )

@@ -42,8 +42,9 @@ from shipid.trial import Trial
 
 def gauss_newton(fit: OutputErrorFit) -> Uncertainty:
     """Standard errors and correlations of the coefficients of an output-error fit."""
-    jacobian, residuals = fit.jacobian, fit.residuals
-    m, p = jacobian.shape
+    # the block-reduced Jacobian: the same J^T J, so the same singular values and vectors
+    jacobian, residuals = fit.blocks.compressed(), fit.residuals
+    m, p = len(residuals), jacobian.shape[1]
     if m <= p:
         raise InputError(f"{m} residuals cannot determine {p} unknowns")
     variance = float(residuals @ residuals) / (m - p)

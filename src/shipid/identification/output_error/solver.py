@@ -79,6 +79,23 @@ class BlockJacobian:
                 jac[rows.stop - N_STATE : rows.stop, own + N_STATE : own + 2 * N_STATE] = seg.link
         return jac
 
+    def compressed(self) -> NDArray[np.float64]:
+        """A matrix ``R`` with ``R^T R = J^T J`` (so the same singular values and right
+        singular vectors as the Jacobian ``J``), of at most p + 12 rows per segment: each
+        segment's block reduced by a QR factorisation; shape (k, :attr:`shape` [1])."""
+        p, n = self.n_coef, len(self.segments)
+        parts = []
+        for j, seg in enumerate(self.segments):
+            block = np.zeros((len(seg.block), p + 2 * N_STATE))
+            block[:, : p + N_STATE] = seg.block
+            if seg.link is not None:
+                block[-N_STATE:, p + N_STATE :] = seg.link
+            r = np.linalg.qr(block, mode="r")
+            rows = np.zeros((len(r), p + N_STATE * (n + 1)))  # a spare next state: the last's
+            rows[:, np.r_[0:p, p + N_STATE * j : p + N_STATE * (j + 2)]] = r
+            parts.append(rows[:, : p + N_STATE * n])
+        return np.vstack(parts)
+
     def normal(
         self, f: NDArray[np.float64], scale: NDArray[np.float64]
     ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
