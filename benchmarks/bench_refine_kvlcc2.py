@@ -19,8 +19,6 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from shipid.jobs.casestudy import load_case, run_case
-
 from shipid.identification import (
     IdentifiedCoefficients,
     OutputErrorSettings,
@@ -28,6 +26,7 @@ from shipid.identification import (
     fit_problem,
     refine,
 )
+from shipid.jobs.casestudy import load_case, run_case
 from shipid.trial import Trial
 from shipid.validation import MeasuredComparison, approach_speed, compare_measured
 
