@@ -21,8 +21,10 @@ from pathlib import Path
 
 from shipid.identification import (
     IdentifiedCoefficients,
+    OutputErrorProblem,
     OutputErrorSettings,
     build_problem,
+    fit_output_error,
     fit_problem,
     refine,
 )
@@ -30,7 +32,13 @@ from shipid.jobs.casestudy import load_case, run_case
 from shipid.trial import Trial
 from shipid.validation import MeasuredComparison, approach_speed, compare_measured
 
-SHOWN = ("first_overshoot_deg", "second_overshoot_deg", "advance_pct", "tactical_diameter_pct")
+SHOWN = (
+    "first_overshoot_deg",
+    "second_overshoot_deg",
+    "advance_pct",
+    "transfer_pct",
+    "tactical_diameter_pct",
+)
 
 
 def errors(comparison: MeasuredComparison) -> str:
@@ -53,6 +61,9 @@ def main() -> None:
     parser.add_argument("--max-step", type=float, default=0.05, help="RK4 step, s")
     parser.add_argument("--max-evaluations", type=int, default=60)
     parser.add_argument("--ml-iterations", type=int, default=3)
+    parser.add_argument(
+        "--fit-only", action="store_true", help="one fit on all trials, no leave-one-out check"
+    )
     args = parser.parse_args()
     case = load_case("kvlcc2")
     began = time.perf_counter()
@@ -82,19 +93,26 @@ def main() -> None:
     def progress(done: int, total: int) -> None:
         print(f"  fit {done} of {total} done at {time.perf_counter() - began:.0f} s", flush=True)
 
-    refinement = refine(
-        result.identified,
-        resampled,
-        case.ship,
-        regress=regress,
-        settings=settings,
-        progress=progress,
-    )
-    print(f"refinement on {len(resampled)} trials at {args.rate:g} Hz: "
-          f"{time.perf_counter() - began:.1f} s; {refinement.message}")  # fmt: skip
-    print(f"full fit: {refinement.fit.status}, {refinement.fit.n_fits} fits")
-    refined = refinement.fit.coefficients
-    ship = replace(case.ship, coefficients=dict(zip(refinement.fit.names, refined, strict=True)))
+    if args.fit_only:
+        problem = OutputErrorProblem(resampled, case.ship, settings)
+        fit = fit_output_error(result.identified.vector(), problem, deadline=None)
+        print(f"fit on {len(resampled)} trials: {time.perf_counter() - began:.1f} s; "
+              f"{fit.status}, {fit.n_fits} fits, {fit.n_evaluations} evaluations")  # fmt: skip
+    else:
+        refinement = refine(
+            result.identified,
+            resampled,
+            case.ship,
+            regress=regress,
+            settings=settings,
+            progress=progress,
+        )
+        print(f"refinement on {len(resampled)} trials: "
+              f"{time.perf_counter() - began:.1f} s; {refinement.message}")  # fmt: skip
+        fit = refinement.fit
+        print(f"full fit: {fit.status}, {fit.n_fits} fits")
+    refined = fit.coefficients
+    ship = replace(case.ship, coefficients=dict(zip(fit.names, refined, strict=True)))
     held_out = [p.measured for p in result.predictions]
     after = compare_measured(ship, refined, held_out, result.envelope)
     for before, now in zip(result.predictions, after, strict=True):

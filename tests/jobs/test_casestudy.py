@@ -148,3 +148,39 @@ def test_kvlcc2_case_predicts_the_marin_turns_without_divergence():
         assert abs(turn.errors["speed_loss_pp"]) < 5
     assert all(abs(c.errors["first_overshoot_deg"]) < 1.5 for c in zigzags)
     assert np.isfinite([c.heading_rmse_deg for c in result.predictions]).all()
+
+
+SHORT_ZIGZAGS = [(10, "starboard"), (20, "port"), (15, "starboard"), (10, "port")]
+REFINE = "[refine]\nsegment = 50.0\nmax_evaluations = 2\ncovariance = 'fixed'\nwhy = 'a test'\n"
+
+
+def test_a_refining_case_reports_the_regression_and_the_final_predictions(case_folder, tmp_path):
+    data = tmp_path / "data"  # short trials: three to train (refined leave-one-out), one to predict
+    manoeuvres = [ZigZag(rad(a), rad(a), side, execute_time=5) for a, side in SHORT_ZIGZAGS]
+    _write_trials(data / "train", manoeuvres[:3], 100)
+    _write_trials(data / "test", manoeuvres[3:], 100)
+    (case_folder / "refined.toml").write_text((case_folder / "case.toml").read_text() + REFINE)
+    case = load_case(case_folder / "refined.toml")
+    assert case.refine is not None and case.refine.segment == 50.0
+    result = run_case(case, data)
+    refinement = result.identified.refinement
+    assert refinement is not None
+    assert result.identified.method.endswith("+output-error") == refinement.accepted
+    assert result.regression_predictions is not None
+    assert [c.name for c in result.regression_predictions] == [c.name for c in result.predictions]
+    report = (write_case(result, tmp_path / "out") / "report.md").read_text()
+    assert "Output-error refinement" in report and refinement.message in report
+    assert "prediction errors of the regression estimate and of the final" in report
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ("[refine]\nsegmnet = 100.0\n", r"\[refine\]: unknown key\(s\) segmnet"),
+        ("[refine]\nsegment = -1.0\n", r"\[refine\]: refinement segment must be a positive"),
+    ],
+)
+def test_bad_refine_settings_are_named(case_folder, table, message):
+    (case_folder / "bad_refine.toml").write_text((case_folder / "case.toml").read_text() + table)
+    with pytest.raises(InputError, match=message):
+        load_case(case_folder / "bad_refine.toml")

@@ -19,13 +19,18 @@ runs it.  The packaged ``kvlcc2`` case is the SIMMAN 2008 KVLCC2 free-running te
     method = "ols"                       # regression estimator
     why = "..."                          # the reason for this choice, for the report
 
+    [refine]                             # output-error refinement of the regression (optional)
+    segment = 400.0                      # any OutputErrorSettings field (SI units), and
+    why = "..."                          # the reason for these settings, for the report
+
     [anchor]                             # a published result to compare with (optional)
     source = "..."
     advance_pct = [1.8, 2.0]             # |error| range, % of measured
     tactical_diameter_pct = [3.1, 6.2]
 
 Every source not trained on is predicted: each trial from its measured initial state with its
-measured rudder (:func:`shipid.validation.compare_measured`).
+measured rudder (:func:`shipid.validation.compare_measured`); with a refinement, by the
+regression estimate and by the final one.
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ from typing import Any
 
 from shipid.errors import InputError
 from shipid.identification.checks import PhysicalCheck, physical_checks
+from shipid.identification.output_error.settings import OutputErrorSettings
 from shipid.identification.pipeline import IdentifiabilityWarning, Pipeline
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.io.formats import Format, load_format
@@ -50,9 +56,21 @@ from shipid.validation import MeasuredComparison, StateEnvelope, compare_measure
 
 Progress = Callable[[str], None]
 BUILTIN_CASES: tuple[str, ...] = ("kvlcc2",)
-_KEYS = {"name", "title", "ship", "data", "sources", "identify", "anchor", "description"}
+_KEYS = {"name", "title", "ship", "data", "sources", "identify", "refine", "anchor", "description"}
 _SOURCE_KEYS = {"format", "files", "description"}
 _IDENTIFY_KEYS = {"train", "derivative", "method", "why"}
+_REFINE_KEYS = {
+    "segment",
+    "continuity",
+    "max_evaluations",
+    "noise",
+    "covariance",
+    "ml_iterations",
+    "ml_tolerance",
+    "max_step",
+    "time_budget",
+    "why",
+}
 
 
 @dataclass(frozen=True)
@@ -80,6 +98,8 @@ class Case:
     method: str
     why: str
     anchor: Mapping[str, Any]
+    refine: OutputErrorSettings | None = None
+    refine_why: str = ""
 
 
 @dataclass(frozen=True)
@@ -92,11 +112,15 @@ class CaseResult:
     trials : Mapping[str, list of Trial]
         The imported trials of each source.
     identified : IdentifiedCoefficients
+        The final estimate: the refined one if the case refines and the refinement was kept,
+        else the regression's (its ``refinement`` tells what the refinement did).
     checks : list of PhysicalCheck
     envelope : StateEnvelope
         The primed states the training trials covered.
     predictions : list of MeasuredComparison
-        Every trial not trained on, predicted and compared.
+        Every trial not trained on, predicted by :attr:`identified` and compared.
+    regression_predictions : list of MeasuredComparison or None
+        The same by the regression estimate, when the case refines it.
     """
 
     case: Case
@@ -105,6 +129,7 @@ class CaseResult:
     checks: list[PhysicalCheck]
     envelope: StateEnvelope
     predictions: list[MeasuredComparison]
+    regression_predictions: list[MeasuredComparison] | None = None
 
     @property
     def training(self) -> list[Trial]:
@@ -158,7 +183,23 @@ def parse_case(text: str, origin: str, folder: Path | None) -> Case:
         method=str(identify.get("method", "ols")),
         why=str(identify.get("why", "")),
         anchor=dict(document.get("anchor", {})),
+        **_refine(document.get("refine"), origin),
     )
+
+
+def _refine(table: object, origin: str) -> dict[str, Any]:
+    """The ``refine`` and ``refine_why`` fields of a case from its [refine] table, if any."""
+    if table is None:
+        return {}
+    where = f"{origin} [refine]"
+    _only(table, _REFINE_KEYS, where)
+    assert isinstance(table, dict)
+    settings = {key: value for key, value in table.items() if key != "why"}
+    try:
+        refine = OutputErrorSettings(**settings, approach_speed="trial")
+    except InputError as error:
+        raise InputError(f"{where}: {error}") from None
+    return {"refine": refine, "refine_why": str(table.get("why", ""))}
 
 
 def _only(table: object, allowed: set[str], where: str) -> None:
@@ -219,21 +260,48 @@ def run_case(
         trials[source.name] = _import_source(source, folder, case.ship)
     training = [t for name in case.train for t in trials[name]]
     progress(f"identifying from {len(training)} trials ({case.derivative}, {case.method})")
-    pipeline = Pipeline(case.derivative, case.method, approach="trial")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", IdentifiabilityWarning)
-        identified = pipeline.fit(training, case.ship)
-    for warning in caught:
-        progress(f"warning: {warning.message}")
-    ship = replace(case.ship, coefficients=identified.values)
-    envelope = StateEnvelope.of(ship, training)
+    regression = _identify(
+        Pipeline(case.derivative, case.method, approach="trial"), case, training, progress
+    )
+    identified = regression
+    if case.refine is not None:
+        refiner = Pipeline(case.derivative, case.method, approach="trial", refine=case.refine)
+        identified = _identify(refiner, case, training, progress)
+        assert identified.refinement is not None
+        progress(identified.refinement.message)
+    envelope = StateEnvelope.of(replace(case.ship, coefficients=identified.values), training)
     held_out = [t for s in case.sources if s.name not in case.train for t in trials[s.name]]
     progress(f"predicting {len(held_out)} trials not trained on")
+    before = None if case.refine is None else _predict(case, regression, held_out, envelope)
     return CaseResult(
         case=case,
         trials=trials,
         identified=identified,
         checks=physical_checks(identified.values, case.ship.starboard_rudder_sign()),
         envelope=envelope,
-        predictions=compare_measured(ship, identified.vector(), held_out, envelope),
+        predictions=_predict(case, identified, held_out, envelope),
+        regression_predictions=before,
     )
+
+
+def _predict(
+    case: Case, estimate: IdentifiedCoefficients, trials: list[Trial], envelope: StateEnvelope
+) -> list[MeasuredComparison]:
+    ship = replace(case.ship, coefficients=estimate.values)
+    return compare_measured(ship, estimate.vector(), trials, envelope)
+
+
+def _identify(
+    pipeline: Pipeline, case: Case, training: list[Trial], progress: Progress
+) -> IdentifiedCoefficients:
+    """``pipeline`` fitted on ``training``, its warnings and refinement fits told."""
+
+    def told(stage: str, done: int, total: int) -> None:
+        progress(f"{stage}: {done} of {total}")
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IdentifiabilityWarning)
+        identified = pipeline.fit(training, case.ship, progress=told)
+    for warning in caught:
+        progress(f"warning: {warning.message}")
+    return identified

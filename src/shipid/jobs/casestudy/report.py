@@ -37,6 +37,16 @@ _METRIC_LABELS = {
     "time_to_second_execute_s": "time to 2nd execute",
 }
 
+_COMPARED = (
+    "advance_pct",
+    "transfer_pct",
+    "tactical_diameter_pct",
+    "speed_loss_pp",
+    "first_overshoot_deg",
+    "second_overshoot_deg",
+)
+"""The prediction errors compared before and after a refinement (% , pp, deg)."""
+
 
 def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path:
     """Write the case study's folder (see the module docstring); returns its path."""
@@ -152,6 +162,12 @@ def case_document(result: CaseResult) -> Document:
         "Physical sign checks (see `shipid.identification.checks`): a failed check is "
         "reported, not corrected."
     )
+    if result.regression_predictions is not None:
+        doc.paragraph(_refinement_text(result))
+        doc.table(
+            _before_after_table(result),
+            "prediction errors of the regression estimate and of the final (refined) one",
+        )
     doc.heading("3. Predictions of trials not trained on")
     doc.paragraph(
         "Each trial is simulated from its measured initial state.  Turns replay the measured "
@@ -236,6 +252,40 @@ def _summary_table(result: CaseResult) -> pd.DataFrame:
                 }
             )
     return pd.DataFrame(rows)
+
+
+def _refinement_text(result: CaseResult) -> str:
+    case, refinement = result.case, result.identified.refinement
+    assert case.refine is not None and refinement is not None
+    settings = case.refine
+    return (
+        f"**Output-error refinement** of the regression estimate on the training trials "
+        f"(segments of {settings.segment:g} s, RK4 step {settings.max_step:g} s, at most "
+        f"{settings.max_evaluations} evaluations per fit, {settings.ml_iterations} "
+        f"maximum-likelihood reweightings, covariance `{settings.covariance}`), validated "
+        f"leave-one-trial-out: {refinement.message}.  " + case.refine_why
+    )
+
+
+def _before_after_table(result: CaseResult) -> pd.DataFrame:
+    assert result.regression_predictions is not None
+    rows = []
+    for before, after in zip(result.regression_predictions, result.predictions, strict=True):
+        for key in _COMPARED:
+            if key in before.errors or key in after.errors:
+                rows.append(
+                    {
+                        "trial": before.name,
+                        "error": key,
+                        "regression": _signed(before.errors.get(key)),
+                        "final": _signed(after.errors.get(key)),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def _signed(value: float | None) -> str:
+    return "—" if value is None else f"{value:+.2f}"
 
 
 def _display(key: str, value: float | None) -> str:
