@@ -317,8 +317,12 @@ def _reassemble(
         trials = [t for output in outputs for t in output]
         return [trials[i] for i in order]
     trials = [t for output, _ in outputs for t in output]
-    sens = np.concatenate([s for _, s in outputs])
-    return [trials[i] for i in order], sens[order]
+    sens = np.empty((len(rows), *outputs[0][1].shape[1:]))  # the large array copied once
+    first = 0
+    for _, part in outputs:
+        sens[rows[first : first + len(part)]] = part
+        first += len(part)
+    return [trials[i] for i in order], sens
 
 
 def _check_blow_up(
