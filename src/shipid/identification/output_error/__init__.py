@@ -1,6 +1,7 @@
 """Output-error refinement: ``settings`` (one frozen object), ``noise`` (the maximum-likelihood
 weights), ``shooting`` (segments), ``problem`` (residuals, exact Jacobian), ``solver`` (the
-block Levenberg-Marquardt), ``fit`` (the fit with its noise weights), ``acceptance`` (:func:`refine` and its leave-one-trial-out check).
+block Levenberg-Marquardt), ``fit`` (the fit with its noise weights), ``acceptance``
+(:func:`refine` and its leave-one-trial-out check).
 
 Names are imported on first use (:mod:`shipid._lazy`), so that taking the settings does not
 load the optimiser.
