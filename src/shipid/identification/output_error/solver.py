@@ -234,7 +234,11 @@ def _trust_step(
         return step, 0.0
     high = float(np.linalg.norm(system[3])) / radius
     low = high * 1e-14
-    best = _damped_step(*system, high), high
+    while (first := _damped_step(*system, high)) is None:  # only if badly conditioned
+        low, high = high, 10.0 * high
+        if not np.isfinite(high):
+            raise FloatingPointError("no damping makes the normal equations solvable")
+    best = first, high
     for _ in range(60):
         damping = np.sqrt(low * high)
         step = _damped_step(*system, damping)
@@ -248,8 +252,7 @@ def _trust_step(
             low = damping
         if 0.9 * radius <= length <= 1.1 * radius:
             return step, damping
-    assert best[0] is not None
-    return best[0], best[1]
+    return best
 
 
 def _damped_step(
