@@ -3,11 +3,12 @@
 Runs the case ``kvlcc2`` (``src/shipid/cases/kvlcc2.toml``: HSVA's 13 zig-zags train, OLS on
 Savitzky-Golay accelerations, each trial about its own approach speed), then refines its
 estimate by output error with the maximum-likelihood noise covariance on the training trials
-resampled to ``--rate`` Hz (the dense Jacobian of the 2.96 Hz records would need 3 GB), every
-trial about its own approach speed, within ``--budget`` seconds.  Printed: the time, the
+(at their own rate, or resampled to ``--rate`` Hz), every trial about its own approach speed,
+with the given segment, RK4 step, evaluations, ML reweightings and budget; ``--fit-only`` runs
+the fit on all trials alone, without the leave-one-trial-out check.  Printed: the time, the
 refinement's message, and for each MARIN trial not trained on the prediction errors of the
-regression and of the refined estimate (zig-zag overshoots in deg; turn advance, tactical
-diameter in %, speed loss in percentage points).
+regression and of the refined estimate (zig-zag overshoots in deg; turn advance, transfer,
+tactical diameter in %, speed loss in percentage points).
 
 Run: ``.venv/bin/python benchmarks/bench_refine_kvlcc2.py [--data ../shared/data/kvlcc2]``.
 """
