@@ -3,11 +3,12 @@
 Runs the case ``kvlcc2`` (``src/shipid/cases/kvlcc2.toml``: HSVA's 13 zig-zags train, OLS on
 Savitzky-Golay accelerations, each trial about its own approach speed), then refines its
 estimate by output error with the maximum-likelihood noise covariance on the training trials
-resampled to ``--rate`` Hz (the dense Jacobian of the 2.96 Hz records would need 3 GB), every
-trial about its own approach speed, within ``--budget`` seconds.  Printed: the time, the
+(at their own rate, or resampled to ``--rate`` Hz), every trial about its own approach speed,
+with the given segment, RK4 step, evaluations, ML reweightings and budget; ``--fit-only`` runs
+the fit on all trials alone, without the leave-one-trial-out check.  Printed: the time, the
 refinement's message, and for each MARIN trial not trained on the prediction errors of the
-regression and of the refined estimate (zig-zag overshoots in deg; turn advance, tactical
-diameter in %, speed loss in percentage points).
+regression and of the refined estimate (zig-zag overshoots in deg; turn advance, transfer,
+tactical diameter in %, speed loss in percentage points).
 
 Run: ``.venv/bin/python benchmarks/bench_refine_kvlcc2.py [--data ../shared/data/kvlcc2]``.
 """
@@ -19,19 +20,26 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from shipid.jobs.casestudy import load_case, run_case
-
 from shipid.identification import (
     IdentifiedCoefficients,
+    OutputErrorProblem,
     OutputErrorSettings,
     build_problem,
+    fit_output_error,
     fit_problem,
     refine,
 )
+from shipid.jobs.casestudy import load_case, run_case
 from shipid.trial import Trial
 from shipid.validation import MeasuredComparison, approach_speed, compare_measured
 
-SHOWN = ("first_overshoot_deg", "second_overshoot_deg", "advance_pct", "tactical_diameter_pct")
+SHOWN = (
+    "first_overshoot_deg",
+    "second_overshoot_deg",
+    "advance_pct",
+    "transfer_pct",
+    "tactical_diameter_pct",
+)
 
 
 def errors(comparison: MeasuredComparison) -> str:
@@ -47,10 +55,16 @@ def errors(comparison: MeasuredComparison) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=Path("../shared/data/kvlcc2"))
-    parser.add_argument("--rate", type=float, default=0.5, help="Hz of the refined records")
+    parser.add_argument("--rate", type=float, default=0.0, help="Hz (0: the records' rate)")
     parser.add_argument("--segment", type=float, default=200.0)
-    parser.add_argument("--budget", type=float, default=600.0, help="s for the refinement")
+    parser.add_argument("--budget", type=float, default=None, help="s for the refinement")
     parser.add_argument("--covariance", default="ml")
+    parser.add_argument("--max-step", type=float, default=0.05, help="RK4 step, s")
+    parser.add_argument("--max-evaluations", type=int, default=60)
+    parser.add_argument("--ml-iterations", type=int, default=3)
+    parser.add_argument(
+        "--fit-only", action="store_true", help="one fit on all trials, no leave-one-out check"
+    )
     args = parser.parse_args()
     case = load_case("kvlcc2")
     began = time.perf_counter()
@@ -70,26 +84,36 @@ def main() -> None:
         covariance=args.covariance,
         approach_speed="trial",
         time_budget=args.budget,
+        max_step=args.max_step,
+        max_evaluations=args.max_evaluations,
+        ml_iterations=args.ml_iterations,
     )
-    resampled = [t.resample(args.rate) for t in training]
+    resampled = [t.resample(args.rate) for t in training] if args.rate else training
     began = time.perf_counter()
 
     def progress(done: int, total: int) -> None:
         print(f"  fit {done} of {total} done at {time.perf_counter() - began:.0f} s", flush=True)
 
-    refinement = refine(
-        result.identified,
-        resampled,
-        case.ship,
-        regress=regress,
-        settings=settings,
-        progress=progress,
-    )
-    print(f"refinement on {len(resampled)} trials at {args.rate:g} Hz: "
-          f"{time.perf_counter() - began:.1f} s; {refinement.message}")  # fmt: skip
-    print(f"full fit: {refinement.fit.status}, {refinement.fit.n_fits} fits")
-    refined = refinement.fit.coefficients
-    ship = replace(case.ship, coefficients=dict(zip(refinement.fit.names, refined, strict=True)))
+    if args.fit_only:
+        problem = OutputErrorProblem(resampled, case.ship, settings)
+        fit = fit_output_error(result.identified.vector(), problem, deadline=None)
+        print(f"fit on {len(resampled)} trials: {time.perf_counter() - began:.1f} s; "
+              f"{fit.status}, {fit.n_fits} fits, {fit.n_evaluations} evaluations")  # fmt: skip
+    else:
+        refinement = refine(
+            result.identified,
+            resampled,
+            case.ship,
+            regress=regress,
+            settings=settings,
+            progress=progress,
+        )
+        print(f"refinement on {len(resampled)} trials: "
+              f"{time.perf_counter() - began:.1f} s; {refinement.message}")  # fmt: skip
+        fit = refinement.fit
+        print(f"full fit: {fit.status}, {fit.n_fits} fits")
+    refined = fit.coefficients
+    ship = replace(case.ship, coefficients=dict(zip(fit.names, refined, strict=True)))
     held_out = [p.measured for p in result.predictions]
     after = compare_measured(ship, refined, held_out, result.envelope)
     for before, now in zip(result.predictions, after, strict=True):
