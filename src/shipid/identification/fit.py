@@ -2,8 +2,10 @@
 
 :data:`METHODS` names the estimators the CLI offers; :func:`make_estimator` builds one with
 the identification's settings (no intercept: the matrices carry their own constant columns),
-:func:`fit_problem` fits X, Y and N and collects the diagnostics, and :func:`identify` runs the
-whole chain from trials.
+:func:`fit_equation` fits one equation as that estimator would (``svr``, ``ols`` and ``lad``
+by :mod:`~shipid.identification.linear`, without importing scikit-learn), :func:`fit_problem`
+fits X, Y and N and collects the diagnostics, and :func:`identify` runs the whole chain from
+trials.
 """
 
 from __future__ import annotations
