@@ -42,13 +42,14 @@ from shipid.trial import Trial
 
 def gauss_newton(fit: OutputErrorFit) -> Uncertainty:
     """Standard errors and correlations of the coefficients of an output-error fit."""
-    # the block-reduced Jacobian: the same J^T J, so the same singular values and vectors
-    jacobian, residuals = fit.blocks.compressed(), fit.residuals
-    m, p = len(residuals), jacobian.shape[1]
-    if m <= p:
-        raise InputError(f"{m} residuals cannot determine {p} unknowns")
-    variance = float(residuals @ residuals) / (m - p)
+    # one BLAS thread: these tall QRs and the SVD run many times slower with competing threads
     with threadpool_limits(limits=1, user_api="blas"):
+        # the block-reduced Jacobian: the same J^T J, so the same singular values and vectors
+        jacobian, residuals = fit.blocks.compressed(), fit.residuals
+        m, p = len(residuals), jacobian.shape[1]
+        if m <= p:
+            raise InputError(f"{m} residuals cannot determine {p} unknowns")
+        variance = float(residuals @ residuals) / (m - p)
         _, singular, vt = np.linalg.svd(jacobian, full_matrices=False)
     inverse = np.where(singular > singular[0] * 1e-14, 1.0 / singular, np.inf)
     n_free = fit.basis.shape[1]
