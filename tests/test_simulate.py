@@ -88,7 +88,7 @@ def test_coarsest_step_keeps_the_heading_within_the_tolerance(mariner):
     manoeuvres = [Turning(math.radians(35)), ZigZag(math.radians(20), math.radians(20))]
     timing = {"duration": 120.0, "rate": 2.0}
     loose = coarsest_step(mariner, manoeuvres, tolerance=math.radians(1e-3), **timing)
-    assert loose == 0.25  # RK4 at 0.25 s is within ~1e-4 deg on the Mariner
+    assert loose == 0.25  # RK4 at 0.25 s is within ~1e-6 deg on the Mariner
     fine = [t.psi for t in simulate(mariner, manoeuvres, max_step=0.0125, **timing)]
     coarse = [t.psi for t in simulate(mariner, manoeuvres, max_step=loose, **timing)]
     assert np.degrees(np.max(np.abs(np.subtract(coarse, fine)))) <= 1e-3

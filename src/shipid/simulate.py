@@ -213,7 +213,7 @@ def coarsest_step(
     ship's coefficients, ``duration`` s at ``rate`` Hz) with the heading within ``tolerance``
     (rad) of a run at a quarter of the smallest candidate; the smallest candidate if none
     does.  Studies of noisy data so choose a step several times larger than the default
-    at no visible cost in accuracy (the RK4 heading error is ~1e-4 deg on the Mariner's
+    at no visible cost in accuracy (the RK4 heading error is ~1e-6 deg on the Mariner's
     zig-zags at 0.25 s)."""
     steps = sorted(positive(step, "RK4 step") for step in candidates)
 
