@@ -57,13 +57,32 @@ SHORT = [
 """Three short manoeuvres for the refinement tests (both turning directions)."""
 
 
+COARSE_STEP = 0.25
+"""s: an RK4 step five times the default that keeps the heading of the :data:`SHORT` and the
+paper's training manoeuvres within 4e-4 deg of it (zig-zags; 4e-7 deg on the turn).  Trials
+simulated with it and refined with it (``OutputErrorSettings(max_step=COARSE_STEP)``) agree to
+rounding, as at the default step, for a fifth of the integration cost."""
+
+
 @cache
-def short_trials(ship_name: str = "mariner", **changes: float) -> tuple[Trial, ...]:
-    """:data:`SHORT`, 120 s at 2 Hz, simulated with the ship's coefficients ``changes`` applied."""
+def short_trials(
+    ship_name: str = "mariner", coarse: bool = False, **changes: float
+) -> tuple[Trial, ...]:
+    """:data:`SHORT`, 120 s at 2 Hz, simulated with the ship's coefficients ``changes`` applied
+    (``coarse``: at the RK4 step :data:`COARSE_STEP`)."""
     ship = load_ship(ship_name).with_coefficients(changes)
-    trials = simulate(ship, SHORT, duration=120, rate=2)
+    step = {"max_step": COARSE_STEP} if coarse else {}
+    trials = simulate(ship, SHORT, duration=120, rate=2, **step)
     assert isinstance(trials, list)
     return tuple(trials)
+
+
+@cache
+def short_problem() -> RegressionProblem:
+    """The regression problem of :func:`short_trials` (central4 accelerations, 708 samples):
+    for fits repeated many times (a linear SVR costs about 4x as much on the 2384 samples of
+    :func:`training_problem`)."""
+    return build_problem(short_trials(), mariner(), "central4")
 
 
 def write_trials(folder: Path, trials: Iterable[Trial]) -> list[Path]:

@@ -18,10 +18,15 @@ from shipid.identification.output_error.shooting import make_segments
 from shipid.noise import MOTION, parse_noise
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
-from support import SHORT, short_trials
+from support import COARSE_STEP, SHORT, short_trials
 
 rad = math.radians
 Settings = OutputErrorSettings
+
+
+def coarse(**settings):
+    """Refinement settings at the step the ``coarse=True`` trials were simulated with."""
+    return Settings(max_step=COARSE_STEP, **settings)
 
 
 def coefficients(ship, vector, method="perturbed"):
@@ -41,7 +46,8 @@ def perturbed(ship, size=0.01, seed=0):
 
 def test_refinement_recovers_the_truth_from_a_perturbed_start(mariner):
     start = coefficients(mariner, perturbed(mariner))
-    refinement = refine(start, list(short_trials()), mariner, settings=Settings(segment=60))
+    trials = list(short_trials(coarse=True))
+    refinement = refine(start, trials, mariner, settings=coarse(segment=60, ml_iterations=1))
     assert refinement.accepted, refinement.message
     assert "kept" in refinement.message
     refined = refinement.result.vector()
@@ -54,10 +60,10 @@ def test_refinement_recovers_the_truth_from_a_perturbed_start(mariner):
 def test_refinement_rejected_when_it_predicts_left_out_trials_worse(mariner):
     """Two trials of the Mariner and one of a ship with a 30 % larger Nd: the exact Mariner
     start predicts each left-out Mariner trial perfectly, a refit on the mixture does not."""
-    other = short_trials(Nd=1.3 * mariner.coefficients["Nd"])
-    trials = [*short_trials()[:2], other[2]]
+    other = short_trials(coarse=True, Nd=1.3 * mariner.coefficients["Nd"])
+    trials = [*short_trials(coarse=True)[:2], other[2]]
     start = coefficients(mariner, mariner.coefficient_vector(), method="truth")
-    refinement = refine(start, trials, mariner, settings=Settings(segment=60, max_evaluations=6))
+    refinement = refine(start, trials, mariner, settings=coarse(segment=60, max_evaluations=6))
     assert not refinement.accepted
     assert "rejected" in refinement.message
     np.testing.assert_array_equal(refinement.result.vector(), start.vector())
@@ -74,7 +80,8 @@ def test_divergence_names_trial_and_coefficients(mariner):
 
 
 def test_same_inputs_same_output_bit_for_bit(mariner):
-    problem = OutputErrorProblem(list(short_trials()[:2]), mariner, Settings(max_evaluations=4))
+    trials = list(short_trials(coarse=True)[:2])
+    problem = OutputErrorProblem(trials, mariner, coarse(max_evaluations=4))
     first = fit_output_error(perturbed(mariner, seed=1), problem)
     second = fit_output_error(perturbed(mariner, seed=1), problem)
     np.testing.assert_array_equal(first.coefficients, second.coefficients)
@@ -135,7 +142,9 @@ def test_a_structured_basis_keeps_the_ties_and_reaches_the_truth(mariner):
     free = np.linalg.lstsq(basis, mariner.coefficient_vector(), rcond=None)[0]
     rng = np.random.default_rng(3)
     start = basis @ (free * (1 + 0.01 * rng.standard_normal(len(free))))
-    problem = OutputErrorProblem(list(short_trials()), mariner, Settings(max_evaluations=20))
+    problem = OutputErrorProblem(
+        list(short_trials(coarse=True)), mariner, coarse(max_evaluations=20)
+    )
     fit = fit_output_error(start, problem, basis=basis)
     values = dict(zip(COEFFICIENT_NAMES, fit.coefficients, strict=True))
     for tie in structured.ties:
@@ -187,9 +196,9 @@ def test_a_diverging_trial_step_gives_non_finite_residuals_for_the_optimiser_to_
 
 def test_time_budget_stops_the_fits_and_says_so(mariner):
     start = coefficients(mariner, perturbed(mariner))
-    settings = Settings(time_budget=1e-3, max_evaluations=20, ml_iterations=1)
+    settings = coarse(time_budget=1e-3, max_evaluations=20, ml_iterations=1)
     calls = []
-    trials = list(short_trials()[:2])
+    trials = list(short_trials(coarse=True)[:2])
     refinement = refine(
         start, trials, mariner, settings=settings, progress=lambda *a: calls.append(a)
     )

@@ -7,7 +7,7 @@ from shipid.errors import InputError
 from shipid.identification import build_problem, search_hyperparameters
 from shipid.identification.search import held_out_score
 from shipid.terms import EQUATIONS
-from support import mariner, training_problem, training_trials
+from support import mariner, short_problem, short_trials, training_problem, training_trials
 
 C_GRID = (1e3, 1e8)
 EPS_GRID = (0.0, 1e-6)
@@ -17,7 +17,7 @@ EPS_GRID = (0.0, 1e-6)
 def result():
     calls = []
     found = search_hyperparameters(
-        training_problem(),
+        short_problem(),
         C_grid=C_GRID,
         epsilon_grid=EPS_GRID,
         n_jobs=2,
@@ -41,10 +41,10 @@ def test_table_has_every_grid_point_and_the_best_is_its_minimum(result):
 
 def test_scores_are_held_out_errors_and_parallel_runs_agree(result):
     found, _ = result
-    problem = training_problem()
+    problem = short_problem()
     X, y = problem.features["N"], problem.targets["N"]
     folds = held_out_score("svr", 1e3, 1e-6, X, y, problem.trial_index)
-    assert folds.shape == (len(training_trials()),)
+    assert folds.shape == (len(short_trials()),)
     row = found.table.query("equation == 'N' and C == 1e3 and epsilon == 1e-6").iloc[0]
     assert row["score"] == pytest.approx(folds.mean(), rel=1e-9)
     # a tube of 1e-6 (1 % of the targets) fits the held-out trials worse than none
