@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from shipid import identification
 from shipid.cli import app
+from shipid.identification import SearchSettings
 from shipid.ship import load_coefficients
 from shipid.terms import COEFFICIENT_NAMES
 from shipid.trial import COLUMNS, Trial
@@ -82,15 +84,25 @@ def test_identify_with_savgol_options_and_csv_table(trial_files, tmp_path):
     assert table.read_text().startswith("name,equation,identified")
 
 
-@pytest.mark.slow
-def test_identify_with_search(tmp_path):
+def test_identify_with_search(tmp_path, monkeypatch):
+    """The search's wiring, on 120 s trials and a 2 x 1 grid of C and epsilon (the default
+    grid's 36 points cost 108 SVR fits; the search itself: identification/test_search.py)."""
+    asked = []
+
+    def small_grid(n_jobs):
+        asked.append(n_jobs)
+        return SearchSettings(C_grid=(1e4, 1e8), epsilon_grid=(0.0,), n_jobs=n_jobs)
+
+    monkeypatch.setattr(identification, "SearchSettings", small_grid)
     out = tmp_path / "c.json"
-    short = write_trials(tmp_path, short_trials())  # the search's wiring, on 120 s trials
-    result = run(*short, "--search", "--out", out)
+    short = write_trials(tmp_path, short_trials())
+    result = run(*short, "--search", "--n-jobs", 1, "--out", out)
     assert result.exit_code == 0, result.output
+    assert asked == [1]
     settings = json.loads(out.read_text())["settings"]
     assert settings["search"] == "leave-one-manoeuvre-out"
     assert set(settings["C"]) == {"X", "Y", "N"}
+    assert set(settings["C"].values()) <= {1e4, 1e8}  # chosen from the grid given
 
 
 def _bad_trial(folder, column, transform):
