@@ -12,18 +12,18 @@ from shipid.errors import InputError
 from shipid.identification import IdentifiedCoefficients, OutputErrorSettings, Pipeline
 from shipid.identification import pipeline as pipeline_module
 from shipid.identification.output_error import Refinement
-from shipid.identification.remedies import MARINER_PMM_TIES
 from shipid.manoeuvres import paper_training_set
-from shipid.noise import NoiseModel
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.study import (
+    StudyResult,
     StudySettings,
     check_levels,
     check_seeds,
     major_coefficients,
     run_noise_study,
     study_figure,
+    summarise,
     write_study,
 )
 
@@ -33,7 +33,7 @@ METHODS = ["lad:central4", "ols:kalman+structured"]
 
 @pytest.fixture(scope="module")
 def tiny():
-    return run_noise_study([0.0, 0.01], 2, METHODS, settings=replace(TINY, n_jobs=2))
+    return run_noise_study([0.0, 0.01], 2, METHODS, settings=TINY)
 
 
 def test_method_specs_parse_to_canonical_labels():
@@ -120,9 +120,13 @@ def test_one_level_is_drawn_as_bars_and_several_as_lines(tiny):
 
 @pytest.mark.slow
 def test_study_is_deterministic_bit_for_bit(tiny, tmp_path):
-    again = run_noise_study([0.0, 0.01], 2, METHODS, settings=TINY)  # and in one process
-    pd.testing.assert_frame_equal(again.runs, tiny.runs, check_exact=True)
-    write_study(tiny, tmp_path / "a")
+    """Two cells of the (serial) tiny study again, on two worker processes: the same rows and
+    the same files, bit for bit."""
+    again = run_noise_study([0.01], [1], METHODS, settings=replace(TINY, n_jobs=2))
+    runs = tiny.runs
+    rows = runs[(runs["level"] == 0.01) & (runs["seed"] == 1)].reset_index(drop=True)
+    pd.testing.assert_frame_equal(again.runs, rows, check_exact=True)
+    write_study(StudyResult(rows, summarise(rows)), tmp_path / "a")
     write_study(again, tmp_path / "b")
     for name in ("runs.csv", "summary.csv"):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
@@ -162,18 +166,3 @@ def test_major_coefficients_are_the_large_force_terms():
     major = major_coefficients(ship, clean)
     assert {"Xu", "Yv", "Yr", "Yd", "Nv", "Nr", "Nd"} <= set(major)
     assert not {"Yvdd", "Nvdd", "Y0", "N0"} & set(major)
-
-
-@pytest.mark.slow
-def test_a_kept_refinement_carries_its_uncertainty_and_keeps_structured_ties():
-    ship = load_ship("mariner")
-    clean = simulate(ship, paper_training_set(), duration=120)
-    noisy = [NoiseModel(relative=0.005).apply(t, seed=i) for i, t in enumerate(clean)]
-    result = Pipeline.from_spec("svr:spline+structured+refine").fit(noisy, ship)
-    assert result.refinement.accepted, result.refinement
-    relative = dict(
-        zip(result.uncertainty.names, result.uncertainty.relative_error_pct, strict=True)
-    )
-    for tie in MARINER_PMM_TIES:
-        assert result.values[tie.name] == pytest.approx(tie.factor * result.values[tie.other])
-        assert relative[tie.name] == pytest.approx(relative[tie.other])

@@ -25,19 +25,28 @@ def trial_files(tmp_path_factory):
     return write_trials(tmp_path_factory.mktemp("short_trials"), short_trials())
 
 
-def test_refine_writes_refinement_and_uncertainty(trial_files, tmp_path):
+def test_refine_writes_refinement_and_uncertainty_and_keeps_structured_ties(trial_files, tmp_path):
+    """One refined run (of the structured estimate, the refinement's basis path) for every
+    check of the written refinement."""
     out, table = tmp_path / "refined.json", tmp_path / "refined.md"
-    result = run(*trial_files, "--refine", "--segment", "60", "--out", out, "--table", table)
+    result = run(
+        *trial_files, "--remedy", "structured", "--refine", "--segment", "50",
+        "--out", out, "--table", table,
+    )  # fmt: skip
     assert result.exit_code == 0, result.output
     document = json.loads(out.read_text())
     refinement = document["diagnostics"]["refinement"]
     assert refinement["message"] in " ".join(result.output.split())
     # clean data: the refit predicts every left-out trial better than the regression does
-    assert refinement["accepted"]
+    assert refinement["accepted"] and refinement["segment_s"] == 50.0
     assert document["method"] == "svr+output-error"
-    assert "uncertainty" in document["diagnostics"]
     assert "std. error (%)" in table.read_text()
     assert "output-error refinement, fits done" in result.stderr
+    values = document["coefficients"]
+    relative = document["diagnostics"]["uncertainty"]["relative_error_pct"]
+    for tie in MARINER_PMM_TIES:
+        assert values[tie.name] == pytest.approx(tie.factor * values[tie.other], rel=1e-12)
+        assert relative[tie.name] == pytest.approx(relative[tie.other], rel=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -60,17 +69,6 @@ def test_refine_needs_two_trials(trial_files, tmp_path):
     result = run(trial_files[0], "--refine", "--out", tmp_path / "c.json")
     assert result.exit_code == 2
     assert "at least two trials" in " ".join(result.output.split())
-
-
-def test_refining_a_structured_estimate_keeps_its_ties(trial_files, tmp_path):
-    out = tmp_path / "structured.json"
-    result = run(*trial_files, "--remedy", "structured", "--refine", "--out", out)
-    assert result.exit_code == 0, result.output
-    document = json.loads(out.read_text())
-    assert document["diagnostics"]["refinement"]["accepted"]
-    values = document["coefficients"]
-    for tie in MARINER_PMM_TIES:
-        assert values[tie.name] == pytest.approx(tie.factor * values[tie.other], rel=1e-12)
 
 
 def test_a_diverging_refinement_writes_the_regression_estimate(trial_files, tmp_path, monkeypatch):
