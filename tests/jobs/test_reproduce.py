@@ -1,6 +1,7 @@
 """The main job on short trials (QUICK settings): every output, the tables, and the verdict."""
 
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -17,6 +18,7 @@ from shipid import InputError, Trial
 from shipid.cli import app
 from shipid.jobs.reproduce import PAPER, QUICK, Settings, reproduce
 from shipid.jobs.reproduce import run as reproduce_run
+from shipid.manoeuvres import Turning, ZigZag
 from shipid.terms import COEFFICIENT_NAMES
 
 pytestmark = pytest.mark.slow  # end to end: a short reproduction
@@ -29,12 +31,23 @@ TRAINING = [
 ]
 
 
-NO_STUDY = replace(QUICK, study_seeds=0)
+SMALL = replace(
+    QUICK,
+    training_duration=60.0,
+    grid_C=(1e4, 1e8),
+    grid_epsilon=(0.0,),
+    unseen=(Turning(math.radians(35), side="port"), ZigZag(math.radians(20), math.radians(10))),
+)
+"""QUICK on 60 s training trials, a 2 x 1 grid and two unseen manoeuvres (a turn, a zig-zag):
+every stage, table and figure kind of the job at about a third of QUICK's cost."""
+NO_STUDY = replace(SMALL, study_seeds=0)
+FIGURES = len(SMALL.training) + len(SMALL.unseen) + 1
+"""Figures of the report: each training manoeuvre, each unseen one, the noise study."""
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
-    return reproduce(tmp_path_factory.mktemp("job") / "results", settings=QUICK)
+    return reproduce(tmp_path_factory.mktemp("job") / "results", settings=SMALL)
 
 
 def test_every_output_is_written(results):
@@ -48,14 +61,14 @@ def test_every_output_is_written(results):
     for stem in ("fig1", "fig2", "fig3", "fig4"):
         assert (results / "figures" / f"{stem}.png").stat().st_size > 10_000
         assert not (results / "figures" / f"{stem}.svg").exists()  # PNG unless asked
-    assert len(list((results / "figures").glob("generalisation_*.png"))) == 4
+    assert len(list((results / "figures").glob("generalisation_*.png"))) == len(SMALL.unseen)
     for name in ("faithful", "grid", "improved"):
         document = json.loads((results / "coefficients" / f"{name}.json").read_text())
         assert set(document["coefficients"]) == set(COEFFICIENT_NAMES)
     assert [Trial.read(results / "trials" / f"{n}.csv").name for n in TRAINING] == TRAINING
     assert (results / "figures" / "noise_study.png").stat().st_size > 10_000
     summary = pd.read_csv(results / "noise_study" / "summary.csv")
-    assert list(summary["method"]) == list(QUICK.study_methods)
+    assert list(summary["method"]) == list(SMALL.study_methods)
     assert (results / "noise_study" / "runs.csv").exists()
 
 
@@ -93,7 +106,7 @@ def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
 
 def test_report_embeds_its_figures(results):
     page = (results / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 9 and "figures/" not in page
+    assert page.count("data:image/png;base64,") == FIGURES and "figures/" not in page
     assert "FAIL" in (results / "report.md").read_text()  # the tactical diameter criterion
 
 
@@ -202,5 +215,5 @@ def test_report_renders_in_chromium_every_figure_loaded_nothing_wider_than_the_p
     page = tmp_path / "report.html"
     shutil.copy(results / "report.html", page)
     seen = _render(chromium, page, width)
-    assert len(seen["images"]) == 9 and all(w > 0 for w in seen["images"]), seen["images"]
+    assert len(seen["images"]) == FIGURES and all(w > 0 for w in seen["images"]), seen["images"]
     assert seen["overflowing"] == [] and seen["page"] <= seen["width"], seen["overflowing"][:5]
