@@ -1,12 +1,12 @@
 # Two entry points, each installing what it needs into .venv:
 #   make reproduce   run the main job (results/)
-#   make test        run the whole test suite
+#   make test        run the whole test suite (make test-all: with the long versions too)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: reproduce kvlcc2 test test-fast lint benchmark benchmark-identify clean
+.PHONY: reproduce kvlcc2 test test-all test-fast lint benchmark benchmark-identify clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -24,8 +24,11 @@ kvlcc2: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+test-all: $(STAMP)
+	$(BIN)/python -m pytest -m "long or not long"
+
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow"
+	$(BIN)/python -m pytest -m "not slow and not long"
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

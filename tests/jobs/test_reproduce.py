@@ -1,4 +1,5 @@
-"""The main job on short trials (QUICK settings): every output, the tables, and the verdict."""
+"""The main job on short trials (SMALL settings; QUICK as well in ``make test-all``): every
+output, the tables, and the verdict."""
 
 import json
 import math
@@ -41,16 +42,30 @@ SMALL = replace(
 """QUICK on 60 s training trials, a 2 x 1 grid and two unseen manoeuvres (a turn, a zig-zag):
 every stage, table and figure kind of the job at about a third of QUICK's cost."""
 NO_STUDY = replace(SMALL, study_seeds=0)
-FIGURES = len(SMALL.training) + len(SMALL.unseen) + 1
-"""Figures of the report: each training manoeuvre, each unseen one, the noise study."""
+
+
+@pytest.fixture(
+    scope="module",
+    params=[SMALL, pytest.param(QUICK, marks=pytest.mark.long)],
+    ids=["small", "quick"],
+)
+def settings(request) -> Settings:
+    """SMALL in ``make test``; QUICK (four unseen manoeuvres, the full 2 x 2 grid, 120 s
+    training trials) as well in ``make test-all``."""
+    return request.param
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    return reproduce(tmp_path_factory.mktemp("job") / "results", settings=SMALL)
+def results(tmp_path_factory, settings):
+    return reproduce(tmp_path_factory.mktemp("job") / "results", settings=settings)
 
 
-def test_every_output_is_written(results):
+def figures(settings: Settings) -> int:
+    """Figures of the report: each training manoeuvre, each unseen one, the noise study."""
+    return len(settings.training) + len(settings.unseen) + 1
+
+
+def test_every_output_is_written(results, settings):
     assert results.stat().st_mode & 0o055 == 0o055  # readable by others, not a private temp dir
     for name in ("report.md", "report.html"):
         assert (results / name).stat().st_size > 1000
@@ -61,14 +76,14 @@ def test_every_output_is_written(results):
     for stem in ("fig1", "fig2", "fig3", "fig4"):
         assert (results / "figures" / f"{stem}.png").stat().st_size > 10_000
         assert not (results / "figures" / f"{stem}.svg").exists()  # PNG unless asked
-    assert len(list((results / "figures").glob("generalisation_*.png"))) == len(SMALL.unseen)
+    assert len(list((results / "figures").glob("generalisation_*.png"))) == len(settings.unseen)
     for name in ("faithful", "grid", "improved"):
         document = json.loads((results / "coefficients" / f"{name}.json").read_text())
         assert set(document["coefficients"]) == set(COEFFICIENT_NAMES)
     assert [Trial.read(results / "trials" / f"{n}.csv").name for n in TRAINING] == TRAINING
     assert (results / "figures" / "noise_study.png").stat().st_size > 10_000
     summary = pd.read_csv(results / "noise_study" / "summary.csv")
-    assert list(summary["method"]) == list(SMALL.study_methods)
+    assert list(summary["method"]) == list(settings.study_methods)
     assert (results / "noise_study" / "runs.csv").exists()
 
 
@@ -104,9 +119,9 @@ def test_tables_hold_all_coefficients_paper_values_and_improvement(results):
     assert improved.median() < faithful.median() and improved.max() < faithful.max()
 
 
-def test_report_embeds_its_figures(results):
+def test_report_embeds_its_figures(results, settings):
     page = (results / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == FIGURES and "figures/" not in page
+    assert page.count("data:image/png;base64,") == figures(settings) and "figures/" not in page
     assert "FAIL" in (results / "report.md").read_text()  # the tactical diameter criterion
 
 
@@ -210,10 +225,11 @@ def _render(chromium: str, page: Path, width: int) -> dict:
 
 @pytest.mark.parametrize("width", [1280, 500])  # 500: the narrowest headless window
 def test_report_renders_in_chromium_every_figure_loaded_nothing_wider_than_the_page(
-    results, chromium, tmp_path, width
+    results, settings, chromium, tmp_path, width
 ):
     page = tmp_path / "report.html"
     shutil.copy(results / "report.html", page)
     seen = _render(chromium, page, width)
-    assert len(seen["images"]) == FIGURES and all(w > 0 for w in seen["images"]), seen["images"]
+    images = seen["images"]
+    assert len(images) == figures(settings) and all(w > 0 for w in images), images
     assert seen["overflowing"] == [] and seen["page"] <= seen["width"], seen["overflowing"][:5]
