@@ -33,7 +33,7 @@ METHODS = ["lad:central4", "ols:kalman+structured"]
 
 @pytest.fixture(scope="module")
 def tiny():
-    return run_noise_study([0.0, 0.01], 2, METHODS, settings=TINY)
+    return run_noise_study([0.0, 0.01], 2, METHODS, settings=replace(TINY, n_jobs=2))
 
 
 def test_method_specs_parse_to_canonical_labels():
@@ -120,9 +120,9 @@ def test_one_level_is_drawn_as_bars_and_several_as_lines(tiny):
 
 @pytest.mark.slow
 def test_study_is_deterministic_bit_for_bit(tiny, tmp_path):
-    """Two cells of the (serial) tiny study again, on two worker processes: the same rows and
-    the same files, bit for bit."""
-    again = run_noise_study([0.01], [1], METHODS, settings=replace(TINY, n_jobs=2))
+    """Two cells of the tiny study (on two worker processes) again, in this process: the same
+    rows and the same files, bit for bit."""
+    again = run_noise_study([0.01], [1], METHODS, settings=TINY)
     runs = tiny.runs
     rows = runs[(runs["level"] == 0.01) & (runs["seed"] == 1)].reset_index(drop=True)
     pd.testing.assert_frame_equal(again.runs, rows, check_exact=True)
