@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy import sparse
 from scipy.optimize import linprog
 from sklearn.base import clone
 from sklearn.model_selection import GridSearchCV
@@ -88,9 +89,11 @@ def test_svr_at_the_papers_setting_is_exact():
         X, y, C = problem.features[eq], problem.targets[eq], 1e8
         n, p = X.shape
         # the loss alone, min sum|y - Xw|, as the LP  min 1'(s+t)  s.t.  Xw + s - t = y
+        # (sparse: two n x n identities beside X, which HiGHS would otherwise get dense)
+        eye = sparse.identity(n, format="csr")
         lp = linprog(
             np.r_[np.zeros(p), np.ones(2 * n)],
-            A_eq=np.hstack([X, np.eye(n), -np.eye(n)]),
+            A_eq=sparse.hstack([sparse.csr_matrix(X), eye, -eye], format="csr"),
             b_eq=y,
             bounds=[(None, None)] * p + [(0, None)] * (2 * n),
             method="highs",
