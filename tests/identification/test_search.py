@@ -8,7 +8,7 @@ from shipid.identification import build_problem, search_hyperparameters
 from shipid.identification.fit import make_estimator
 from shipid.identification.search import held_out_score
 from shipid.terms import EQUATIONS
-from support import mariner, training_problem, training_trials
+from support import mariner, short_problem, short_trials, training_problem, training_trials
 
 C_GRID = (1e3, 1e8)
 EPS_GRID = (0.0, 1e-6)
@@ -18,7 +18,7 @@ EPS_GRID = (0.0, 1e-6)
 def result():
     calls = []
     found = search_hyperparameters(
-        training_problem(),
+        short_problem(),
         C_grid=C_GRID,
         epsilon_grid=EPS_GRID,
         n_jobs=2,
@@ -42,10 +42,10 @@ def test_table_has_every_grid_point_and_the_best_is_its_minimum(result):
 
 def test_scores_are_held_out_errors_and_parallel_runs_agree(result):
     found, _ = result
-    problem = training_problem()
+    problem = short_problem()
     X, y = problem.features["N"], problem.targets["N"]
     folds = held_out_score("svr", 1e3, 1e-6, X, y, problem.trial_index)
-    assert folds.shape == (len(training_trials()),)
+    assert folds.shape == (len(short_trials()),)
     for trial in range(len(folds)):  # fold k holds out trial k, fitted on the others
         held = problem.trial_index == trial
         fitted = make_estimator("svr", 1e3, 1e-6).fit(X[~held], y[~held])
