@@ -84,6 +84,18 @@ def test_the_refinement_runs_after_the_regression(monkeypatch):
     assert steps == [0.25]  # the coarsest RK4 step within 1e-3 deg on the clean trials
 
 
+def test_a_diverging_refinement_scores_its_start_and_the_study_goes_on(monkeypatch):
+    def diverging(*args):
+        raise InputError("simulation of turning_35_starboard from 0 diverged")
+
+    monkeypatch.setattr(pipeline_module, "_refine", diverging)
+    study = run_noise_study([0.02], [0], ["ols:central4", "ols:central4+refine"], settings=TINY)
+    plain, refined = study.runs.to_dict("records")
+    assert [plain["refinement_failed"], refined["refinement_failed"]] == [False, True]
+    assert refined["coef_median_pct"] == plain["coef_median_pct"]  # the regression's score
+    assert list(study.summary["n_refinement_failed"]) == [0, 1]
+
+
 @pytest.mark.parametrize("levels", [[-0.01], [math.nan], []])
 def test_bad_levels(levels):
     with pytest.raises(InputError):

@@ -46,7 +46,7 @@ from shipid.errors import InputError, positive
 from shipid.executor import Executor, task_key
 from shipid.files import atomic_output, staged_directory
 from shipid.identification import IdentifiedCoefficients
-from shipid.identification.pipeline import Pipeline
+from shipid.identification.pipeline import Pipeline, RefinementFailed
 from shipid.identification.regression import build_problem
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.model import Model
@@ -399,13 +399,18 @@ def _run_cell(
     pipeline: Pipeline,
 ) -> tuple[dict[str, Any], IdentifiedCoefficients]:
     """One method on one noisy copy of the training set: its score row and its result (a
-    refinement integrating at ``step`` s)."""
+    refinement integrating at ``step`` s).  A refinement whose simulation diverges does not
+    end the study: the row scores the regression estimate it started from, with
+    ``refinement_failed`` true."""
     noise = NoiseModel(relative=level)
     noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
     if pipeline.refine is not None:
         pipeline = replace(pipeline, refine=replace(pipeline.refine, max_step=step))
-    result = pipeline.fit(noisy, ship, seed=seed)
-    row = {"level": level, "seed": seed, "method": pipeline.label}
+    try:
+        result, failed = pipeline.fit(noisy, ship, seed=seed), False
+    except RefinementFailed as error:  # a refinement simulation diverged: score its start
+        result, failed = error.start, True
+    row = {"level": level, "seed": seed, "method": pipeline.label, "refinement_failed": failed}
     return {**row, **_score(ship, result, major, settings)}, result
 
 
@@ -501,7 +506,8 @@ def summarise(runs: pd.DataFrame) -> pd.DataFrame:
     """Median over seeds, per (level, method), of the :data:`SUMMARY_COLUMNS` figures.
 
     A diverged run counts as NaN (left out of the median) and is counted in ``n_diverged``;
-    ``n_seeds`` is the number of runs.
+    ``n_seeds`` is the number of runs; ``n_refinement_failed`` counts the runs whose
+    refinement diverged, scored with the regression estimate it started from.
     """
     per_run = pd.DataFrame(
         {
@@ -520,6 +526,9 @@ def summarise(runs: pd.DataFrame) -> pd.DataFrame:
     summary = grouped[list(SUMMARY_COLUMNS)].median()
     summary["n_seeds"] = grouped.size()
     summary["n_diverged"] = grouped["diverged"].sum()
+    summary["n_refinement_failed"] = runs.groupby(["level", "method"], sort=False)[
+        "refinement_failed"
+    ].sum()
     return summary.reset_index()
 
 

@@ -500,6 +500,11 @@ def _study_table(summary: pd.DataFrame) -> pd.DataFrame:
     shown["diverged runs"] = [
         f"{d} of {n}" for d, n in zip(summary["n_diverged"], summary["n_seeds"], strict=True)
     ]
+    if summary["n_refinement_failed"].any():
+        shown["refinements diverged (run scored at its start)"] = [
+            f"{f} of {n}"
+            for f, n in zip(summary["n_refinement_failed"], summary["n_seeds"], strict=True)
+        ]
     return shown
 
 
