@@ -21,6 +21,7 @@ import hashlib
 import json
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -91,6 +92,11 @@ def _processes(
 ) -> Iterator[tuple[int, Any]]:
     from joblib import Parallel, delayed
 
+    # loky recycles a worker whose memory has grown past its leak guard, between two tasks,
+    # and warns although nothing is lost (joblib/joblib#869): the user has nothing to act on
+    warnings.filterwarnings(
+        "ignore", message="A worker stopped while some jobs were given", category=UserWarning
+    )
     parallel = Parallel(n_jobs=executor.n_jobs, return_as="generator_unordered")
     yield from parallel(
         delayed(_call)(function, index, (*shared, *task)) for index, task in enumerate(tasks)
