@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from shipid.identification import IdentifiedCoefficients, identify
+from shipid.identification import IdentifiedCoefficients, Pipeline
 from shipid.identification.output_error import OutputErrorSettings, refine
 from shipid.manoeuvres import paper_training_set
 from shipid.noise import parse_noise
@@ -47,7 +47,7 @@ def main() -> None:
         trials = [model.apply(t, args.seed * 10 + i) for i, t in enumerate(trials)]
 
     def regress(used: list[Trial]) -> IdentifiedCoefficients:
-        return identify(used, ship, "svr", args.derivative, C=1e8, epsilon=0.0)
+        return Pipeline(args.derivative, "svr", C=1e8, epsilon=0.0).fit(used, ship)
 
     start = regress(trials)
     simulate(ship, paper_training_set()[0], duration=10)  # compile outside the timing

@@ -27,7 +27,7 @@ from independent_trials import independent_trials
 from shipid.identification import (
     IdentifiedCoefficients,
     OutputErrorSettings,
-    identify,
+    Pipeline,
     refine,
 )
 from shipid.ship import load_ship
@@ -55,7 +55,7 @@ def main() -> None:
           f"{time.perf_counter() - began:.1f} s")  # fmt: skip
 
     def regress(used: list[Trial]) -> IdentifiedCoefficients:
-        return identify(used, ship, args.method, args.derivative)
+        return Pipeline(args.derivative, args.method).fit(used, ship)
 
     start = regress(trials)
     truth = ship.coefficient_vector()

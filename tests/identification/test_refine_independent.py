@@ -6,7 +6,7 @@ from functools import cache
 import numpy as np
 
 from independent_trials import ORDER_GRID, independent_trials
-from shipid.identification import OutputErrorSettings, identify, refine
+from shipid.identification import OutputErrorSettings, Pipeline, refine
 from shipid.identification.rudder import reconstruct_rudder
 from shipid.ship import load_ship
 from shipid.simulate import simulate
@@ -18,7 +18,7 @@ def trials():
 
 
 def regress(used):
-    return identify(list(used), load_ship("mariner"), "ols", "central4")
+    return Pipeline("central4", "ols").fit(list(used), load_ship("mariner"))
 
 
 def median_error(vector, ship):

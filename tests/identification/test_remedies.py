@@ -11,10 +11,10 @@ from shipid.errors import InputError
 from shipid.identification import (
     Difference,
     NoiseInjection,
+    Pipeline,
     Structured,
     Tie,
     fit_problem,
-    identify,
     parse_remedy,
     refinement_basis,
 )
@@ -128,7 +128,7 @@ def test_bad_remedy_specs_are_input_errors(spec):
 def test_identify_with_each_remedy_end_to_end():
     trials = [trial.__class__(trial.data[:200], name=trial.name) for trial in training_trials()]
     for spec in ("none", "noise-injection:0.01", "difference", "structured"):
-        result = identify(trials, mariner(), method="ridge", derivative="central4", remedy=spec)
+        result = Pipeline("central4", "ridge", remedy=spec).fit(trials, mariner())
         assert np.all(np.isfinite(result.vector()))
         assert result.settings.get("remedy", "none").startswith(spec.partition(":")[0])
 

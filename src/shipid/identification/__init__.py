@@ -10,9 +10,9 @@ The data flow, one module per box::
            ──► output_error (refinement by output error, leave-one-out) ──► uncertainty
 
 :class:`Pipeline` runs the whole identification (regression, search, remedy, output-error
-refinement, uncertainty; :meth:`Pipeline.from_spec` names one as the study does), :func:`identify`
-the regression alone; the pieces are public for finer control, each imported on first use
-(:mod:`shipid._lazy`).
+refinement, uncertainty; :meth:`Pipeline.from_spec` names one as the study does; without
+``refine`` it is the regression alone); the pieces are public for finer control, each imported
+on first use (:mod:`shipid._lazy`).
 """
 
 from typing import TYPE_CHECKING
@@ -42,7 +42,6 @@ _EXPORTS = {
         "METHODS",
         "fit_equation",
         "fit_problem",
-        "identify",
         "make_estimator",
     ),
     "shipid.identification.linear": (
@@ -115,7 +114,6 @@ if TYPE_CHECKING:
         METHODS,
         fit_equation,
         fit_problem,
-        identify,
         make_estimator,
     )
     from shipid.identification.linear import (
@@ -209,7 +207,6 @@ __all__ = [
     "fit_problem",
     "fit_svr",
     "held_out_cost",
-    "identify",
     "make_estimator",
     "parse_remedy",
     "refine",

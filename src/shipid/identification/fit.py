@@ -4,8 +4,8 @@
 the identification's settings (no intercept: the matrices carry their own constant columns),
 :func:`fit_equation` fits one equation as that estimator would (``svr``, ``ols`` and ``lad``
 by :mod:`~shipid.identification.linear`, without importing scikit-learn), :func:`fit_problem`
-fits X, Y and N and collects the diagnostics, and :func:`identify` runs the whole chain from
-trials.
+fits X, Y and N and collects the diagnostics (the whole chain from trials is
+:class:`~shipid.identification.pipeline.Pipeline`).
 """
 
 from __future__ import annotations
@@ -18,14 +18,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError, non_negative, positive
-from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator
 from shipid.identification.linear import (
     LinearFit,
     fit_least_absolute_deviation,
     fit_least_squares,
     fit_svr,
 )
-from shipid.identification.regression import RegressionProblem, build_problem
+from shipid.identification.regression import RegressionProblem
 from shipid.identification.remedies import Remedy, parse_remedy
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS
@@ -179,35 +178,6 @@ def fit_problem(
 
 def _settings_value(value: Hyperparameter) -> float | dict[str, float]:
     return dict(value) if isinstance(value, Mapping) else float(value)
-
-
-def identify(
-    trials: Trial | Sequence[Trial],
-    ship: Ship,
-    method: str = "svr",
-    derivative: str | DerivativeEstimator = "central4",
-    C: Hyperparameter = 1e8,
-    epsilon: Hyperparameter = 0.0,
-    remedy: str | Remedy | None = None,
-    **derivative_options: Any,
-) -> IdentifiedCoefficients:
-    """Identify the 40 coefficients from trials: build the problem, fit, compare with the ship.
-
-    ``derivative`` is an estimator or a name of
-    :data:`~shipid.identification.derivatives.DERIVATIVES`, built with ``derivative_options``;
-    ``remedy`` a drift remedy or its spec (see :func:`fit_problem`).
-    Every setting is validated before any work is done.
-    """
-    check_settings(method, C, epsilon)
-    if isinstance(remedy, str):
-        remedy = parse_remedy(remedy)
-    estimator = (
-        derivative_estimator(derivative, **derivative_options)
-        if isinstance(derivative, str)
-        else derivative
-    )
-    problem = build_problem(trials, ship, estimator)
-    return fit_problem(problem, ship, method, C, epsilon, remedy=remedy)
 
 
 def subset_regression(
