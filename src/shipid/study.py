@@ -520,15 +520,14 @@ def summarise(runs: pd.DataFrame) -> pd.DataFrame:
             "overshoot_error_deg": _largest(runs, "overshoot"),
             "heading_rmse_deg": _largest(runs, "heading_rmse_deg:"),
             "diverged": runs["diverged"].astype(int),
+            "refinement_failed": runs["refinement_failed"].astype(int),
         }
     )
     grouped = per_run.groupby(["level", "method"], sort=False)
     summary = grouped[list(SUMMARY_COLUMNS)].median()
     summary["n_seeds"] = grouped.size()
     summary["n_diverged"] = grouped["diverged"].sum()
-    summary["n_refinement_failed"] = runs.groupby(["level", "method"], sort=False)[
-        "refinement_failed"
-    ].sum()
+    summary["n_refinement_failed"] = grouped["refinement_failed"].sum()
     return summary.reset_index()
 
 
