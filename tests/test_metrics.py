@@ -18,13 +18,14 @@ rad = math.radians
 
 def synthetic_trial(t, x, y, psi, delta_c, speed=5.0):
     zeros = np.zeros_like(t)
+    north, east = np.gradient(x, t), np.gradient(y, t)  # body-fixed u, v consistent with the track
     columns = {
         "t": t,
         "x": x,
         "y": y,
         "psi": psi,
-        "u": zeros + speed,
-        "v": zeros,
+        "u": north * np.cos(psi) + east * np.sin(psi),
+        "v": -north * np.sin(psi) + east * np.cos(psi),
         "r": np.gradient(psi, t),
         "delta": delta_c,
         "delta_c": delta_c,

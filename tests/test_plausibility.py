@@ -92,3 +92,14 @@ def test_identify_and_metrics_apply_the_same_rule():
         trial_metrics(training_trials()[0], mariner().L).value("tactical_diameter_L"),
         trial_metrics(training_trials()[0], mariner().L).value("tactical_diameter_m") / mariner().L,
     )
+
+
+def test_earth_fixed_velocities_in_a_trial_are_refused():
+    trial = training_trials()[1]  # a zig-zag, body-fixed velocities as shipid writes them
+    check_angle_channels(np.asarray(trial.data, float), "zz.csv")
+    earth = np.array(trial.data, dtype=float)
+    cos, sin = np.cos(trial.psi), np.sin(trial.psi)
+    u, v = COLUMNS.index("u"), COLUMNS.index("v")
+    earth[:, u], earth[:, v] = trial.u * cos - trial.v * sin, trial.u * sin + trial.v * cos
+    with pytest.raises(InputError, match=r"zz\.csv: columns 'u', 'v' look earth-fixed"):
+        check_angle_channels(earth, "zz.csv")

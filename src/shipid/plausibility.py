@@ -14,6 +14,10 @@ Criteria (they hold for any ship, model to full scale):
 * **Rudder.**  |delta| and |delta_c| stay below pi/2 (no rudder turns beyond 90 deg) when the
   ship is unknown, and below max(45 deg, the ship's limit + 5 deg) when it is known; beyond
   2 pi the column is certainly in degrees.
+* **Velocity frame.**  u, v are body-fixed: rotated by psi and integrated they must follow the
+  track x, y.  When integrated as they are (earth-fixed) they reproduce it :data:`MUCH_BETTER`
+  times better and the body-fixed reading misses by more than :data:`MATTERS` of the track
+  length, the columns hold earth-fixed velocities.
 * **Yaw rate.**  With the ship length known, the nondimensional rate r' = |r| L / U stays
   below :data:`MAX_R_PRIME` (3: a turning radius of L/3; ships turn with radii above L/2), U
   floored at a tenth of the trial's median speed.
@@ -45,8 +49,13 @@ SHIP_RUDDER_FLOOR = math.radians(45)
 """rad: the rudder bound with a ship is max(this, its limit + :data:`SHIP_RUDDER_MARGIN`)."""
 SHIP_RUDDER_MARGIN = math.radians(5)
 
+MUCH_BETTER = 3.0
+"""The other velocity frame fits the track this many times better ..."""
+MATTERS = 0.01
+"""... and the declared one misses by this fraction of the track length: the frame is wrong."""
+
 _DEG = 180 / math.pi
-_T, _PSI, _R, _DELTA, _DELTA_C, _U = 0, 3, 6, 7, 8, 9  # positions in shipid.trial.COLUMNS
+_T, _X, _Y, _PSI, _VU, _VV, _R, _DELTA, _DELTA_C, _U = range(10)  # shipid.trial.COLUMNS
 
 
 def check_angle_channels(
@@ -75,6 +84,7 @@ def check_angle_channels(
     """
     _check_rudder(data, source, rudder_limit)
     _check_heading(data, source)
+    _check_velocity_frame(data, source)
     if length is not None:
         _check_yaw_rate(data, source, length)
 
@@ -94,6 +104,61 @@ def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | 
                 f"deg), beyond {bound * _DEG:.3g} deg ({why}): {verdict}, but trials carry "
                 "radians"
             )
+
+
+def frame_track_errors(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    psi: NDArray[np.float64],
+    u: NDArray[np.float64],
+    v: NDArray[np.float64],
+) -> tuple[dict[str, float], float]:
+    """Largest distance (m) between the track x, y (m) and u, v (m/s) integrated
+    (trapezoidal) as ``"earth"``-fixed and as ``"body"``-fixed velocities (rotated by psi,
+    rad), and the track's length (m); all arrays shape (n,)."""
+    cos, sin = np.cos(psi), np.sin(psi)
+    errors = {
+        frame: _track_error(t, x, y, north, east)
+        for frame, (north, east) in (
+            ("earth", (u, v)),
+            ("body", (u * cos - v * sin, u * sin + v * cos)),
+        )
+    }
+    return errors, float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+
+
+def _track_error(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    x_dot: NDArray[np.float64],
+    y_dot: NDArray[np.float64],
+) -> float:
+    """Largest distance (m) between the track and the trapezoidal integral of its rates."""
+    dt = np.diff(t)
+    x_int = x[0] + np.concatenate([[0.0], np.cumsum(0.5 * (x_dot[1:] + x_dot[:-1]) * dt)])
+    y_int = y[0] + np.concatenate([[0.0], np.cumsum(0.5 * (y_dot[1:] + y_dot[:-1]) * dt)])
+    return float(np.max(np.hypot(x_int - x, y_int - y)))
+
+
+def frame_looks_wrong(errors: dict[str, float], length: float, declared: str) -> bool:
+    """Whether the ``declared`` velocity frame misses the track by more than :data:`MATTERS`
+    of its ``length`` and the other frame fits it :data:`MUCH_BETTER` times better."""
+    other = "earth" if declared == "body" else "body"
+    return errors[declared] > MUCH_BETTER * errors[other] and errors[declared] > MATTERS * length
+
+
+def _check_velocity_frame(data: NDArray[np.float64], source: str) -> None:
+    t, x, y, psi = data[:, _T], data[:, _X], data[:, _Y], data[:, _PSI]
+    errors, length = frame_track_errors(t, x, y, psi, data[:, _VU], data[:, _VV])
+    if frame_looks_wrong(errors, length, "body"):
+        raise InputError(
+            f"{source}: columns 'u', 'v' look earth-fixed: integrated as they are they follow "
+            f"x, y within {errors['earth']:.3g} m, rotated from body axes within "
+            f"{errors['body']:.3g} m, over a {length:.3g} m track; trials carry body-fixed u "
+            "(forward) and v (to starboard), m/s"
+        )
 
 
 def heading_and_rate_integral(

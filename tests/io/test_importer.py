@@ -143,7 +143,11 @@ def test_earth_fixed_velocities_are_turned_to_body_fixed(tmp_path):
     columns["UU"] = ref.u * cos - ref.v * sin
     columns["VV"] = ref.u * sin + ref.v * cos
     _same(_import(tmp_path, columns, frame={"velocities": "earth"}), ref)
-    with pytest.warns(TrialConsistencyWarning, match="channels u, v are declared body-fixed"):
+    # the importer names the format key, and the converted trial is refused
+    with (
+        pytest.warns(TrialConsistencyWarning, match="channels u, v are declared body-fixed"),
+        pytest.raises(InputError, match="columns 'u', 'v' look earth-fixed"),
+    ):
         _import(tmp_path, columns)
 
 

@@ -13,31 +13,21 @@ import warnings
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import cumulative_trapezoid
 
 from shipid.errors import InputError
-from shipid.plausibility import MIN_TURN, heading_and_rate_integral, rate_ratio
+from shipid.plausibility import (
+    MIN_TURN,
+    frame_looks_wrong,
+    frame_track_errors,
+    heading_and_rate_integral,
+    rate_ratio,
+)
 
-MUCH_BETTER = 3.0  # the other frame fits the track this many times better ...
-MATTERS = 0.01  # ... and the declared frame misses by this fraction of the track length
 YAW_MISMATCH = 0.25  # relative RMS difference of r and dpsi/dt that warrants a warning
 
 
 class TrialConsistencyWarning(UserWarning):
     """Imported channels disagree with each other (e.g. the velocity frame looks wrong)."""
-
-
-def track_error(
-    t: NDArray[np.float64],
-    x: NDArray[np.float64],
-    y: NDArray[np.float64],
-    x_dot: NDArray[np.float64],
-    y_dot: NDArray[np.float64],
-) -> float:
-    """Largest distance (m) between the track x, y (m) and the integral of x_dot, y_dot (m/s)."""
-    x_int = x[0] + cumulative_trapezoid(x_dot, t, initial=0.0)
-    y_int = y[0] + cumulative_trapezoid(y_dot, t, initial=0.0)
-    return float(np.max(np.hypot(x_int - x, y_int - y)))
 
 
 def check_velocity_frame(
@@ -50,18 +40,14 @@ def check_velocity_frame(
     declared: str,
     source: str,
 ) -> None:
-    """Warn when velocities u, v (m/s, as read) fit the track better in the other frame.
+    """Warn when velocities u, v (m/s, as read) fit the track better in the other frame
+    (:func:`shipid.plausibility.frame_looks_wrong`).
 
     ``declared`` is ``"body"`` or ``"earth"``; t (s), x, y (m), psi (rad), shape (n,).
     """
-    cos, sin = np.cos(psi), np.sin(psi)
-    errors = {
-        "earth": track_error(t, x, y, u, v),
-        "body": track_error(t, x, y, u * cos - v * sin, u * sin + v * cos),
-    }
+    errors, length = frame_track_errors(t, x, y, psi, u, v)
     other = "earth" if declared == "body" else "body"
-    length = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
-    if errors[declared] > MUCH_BETTER * errors[other] and errors[declared] > MATTERS * length:
+    if frame_looks_wrong(errors, length, declared):
         warnings.warn(
             f"{source}: channels u, v are declared {declared}-fixed, but integrated as "
             f"{other}-fixed they reproduce x, y much better (largest track error "
