@@ -11,6 +11,7 @@ import copy
 import json
 import math
 from collections.abc import Iterable
+from dataclasses import replace
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,7 @@ import numpy as np
 
 from shipid.identification import RegressionProblem, build_problem
 from shipid.manoeuvres import Turning, ZigZag, paper_training_set
+from shipid.model import ABKOWITZ_ASYMMETRIC, ASYMMETRY_TERMS
 from shipid.ship import Ship, load_ship
 from shipid.simulate import simulate
 from shipid.trial import Trial
@@ -34,6 +36,16 @@ KVLCC2_DATA = (REPOSITORY / ".." / "shared" / "data" / "kvlcc2").resolve()
 @cache
 def mariner() -> Ship:
     return load_ship("mariner")
+
+
+def asymmetric_mariner(**asymmetry: float) -> Ship:
+    """The Mariner's coefficients in the ``abkowitz-asymmetric`` model (without Xuuu, its
+    constants Y0... N0uu zero): the asymmetry terms zero except those given."""
+    values = {k: v for k, v in mariner().coefficients.items() if k != "Xuuu"}
+    values.update(dict.fromkeys(("Y0", "Y0u", "Y0uu", "N0", "N0u", "N0uu"), 0.0))
+    names = [name for names in ASYMMETRY_TERMS.values() for name in names]
+    values.update({**dict.fromkeys(names, 0.0), **asymmetry})
+    return replace(mariner(), model=ABKOWITZ_ASYMMETRIC, coefficients=values)
 
 
 @cache

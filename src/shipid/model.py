@@ -195,7 +195,40 @@ ABKOWITZ_REFERENCE = Model(
     "in u (a constant-rpm propeller's thrust minus resistance): for turns that lose much speed",
 )
 
-MODELS: Mapping[str, Model] = {model.name: model for model in (ABKOWITZ_40, ABKOWITZ_REFERENCE)}
+ASYMMETRY_TERMS: Mapping[str, tuple[str, ...]] = {
+    "X": ("Xv", "Xr", "Xd"),
+    "Y": ("Yvv", "Yrr", "Ydd", "Yvr", "Yvd", "Yrd"),
+    "N": ("Nvv", "Nrr", "Ndd", "Nvr", "Nvd", "Nrd"),
+}
+"""The terms port-starboard symmetry removes up to second order: odd in (v, r, delta) in X,
+even in Y and N.  Zero for a symmetric hull; not for a single-screw ship."""
+
+
+def _with_asymmetry(base: Model) -> tuple[Term, ...]:
+    """``base``'s terms with :data:`ASYMMETRY_TERMS` appended to each equation."""
+    return tuple(
+        term
+        for equation in EQUATIONS
+        for term in (
+            *base.terms_of(equation),
+            *(term_from_name(name) for name in ASYMMETRY_TERMS[equation]),
+        )
+    )
+
+
+ABKOWITZ_ASYMMETRIC = Model(
+    "abkowitz-asymmetric",
+    _with_asymmetry(ABKOWITZ_REFERENCE),
+    "reference",
+    "abkowitz-reference with the second-order terms port-starboard symmetry removes "
+    "(X: v, r, delta; Y and N: v^2, r^2, delta^2, vr, v delta, r delta): a single-screw "
+    "propeller's rotation makes the hull-propeller-rudder flow differ between turns to port "
+    "and to starboard; the terms are zero for a symmetric ship",
+)
+
+MODELS: Mapping[str, Model] = {
+    model.name: model for model in (ABKOWITZ_40, ABKOWITZ_REFERENCE, ABKOWITZ_ASYMMETRIC)
+}
 """The named models a ship file can select with ``model = "NAME"``."""
 
 
