@@ -17,16 +17,23 @@ from shipid.jobs.casestudy.report import write_case
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate
-from support import KVLCC2_DATA, format_dict, source_columns, toml_text, write_source
+from support import (
+    KVLCC2_DATA,
+    asymmetric_mariner,
+    format_dict,
+    source_columns,
+    toml_text,
+    write_source,
+)
 
 pytestmark = pytest.mark.slow  # end to end: case studies run and written
 
 rad = math.radians
 
 
-def _write_trials(folder: Path, manoeuvres, duration: float) -> None:
+def _write_trials(folder: Path, manoeuvres, duration: float, ship=None) -> None:
     folder.mkdir(parents=True)
-    trials = simulate(load_ship("mariner"), manoeuvres, duration=duration, rate=2)
+    trials = simulate(ship or load_ship("mariner"), manoeuvres, duration=duration, rate=2)
     for trial in trials:
         write_source(folder / f"{trial.name}.txt", source_columns(trial))
 
@@ -184,3 +191,66 @@ def test_bad_refine_settings_are_named(case_folder, table, message):
     (case_folder / "bad_refine.toml").write_text((case_folder / "case.toml").read_text() + table)
     with pytest.raises(InputError, match=message):
         load_case(case_folder / "bad_refine.toml")
+
+
+MODELS = 'models = ["abkowitz-reference", "abkowitz-asymmetric"]\n'
+ASYMMETRY = {"Ndd": 2e-4, "Nrr": 1e-4, "Yvv": 2e-4, "Xd": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def asymmetric_case(case_folder, tmp_path_factory):
+    """Short zig-zags of a Mariner with asymmetry terms; the case lists both candidates."""
+    data = tmp_path_factory.mktemp("asymmetric")
+    ship = asymmetric_mariner(**ASYMMETRY)
+    manoeuvres = [ZigZag(rad(a), rad(a), side, execute_time=5) for a, side in SHORT_ZIGZAGS]
+    _write_trials(data / "train", manoeuvres, 150, ship)
+    _write_trials(data / "test", [Turning(rad(35), "port", execute_time=5)], 200, ship)
+    text = (case_folder / "case.toml").read_text().replace("[identify]\n", "[identify]\n" + MODELS)
+    (case_folder / "select.toml").write_text(text)
+    return load_case(case_folder / "select.toml"), data
+
+
+def test_the_term_set_with_the_lower_held_out_error_is_chosen_and_reported(
+    asymmetric_case, tmp_path
+):
+    case, data = asymmetric_case
+    told: list[str] = []
+    result = run_case(case, data, progress=told.append)
+    assert "selecting the term set: candidate 2 of 2 (abkowitz-asymmetric), trial 4 of 4" in told
+    selection = result.selection
+    assert selection is not None
+    symmetric, asymmetric = selection.candidates
+    assert [len(c.held_out) for c in selection.candidates] == [4, 4]
+    assert asymmetric.score < symmetric.score and selection.chosen == 1
+    # the exact structure on clean data predicts every held-out zig-zag: the regression and the
+    # simulator handle the asymmetry terms
+    assert asymmetric.rmse_deg.max() < 0.05
+    assert asymmetric.diverged == symmetric.diverged == 0
+    assert result.case.ship.model.name == "abkowitz-asymmetric"
+    folder = write_case(result, tmp_path / "out")
+    report = (folder / "report.md").read_text()
+    assert "term-set candidates, each predicting every training trial" in report
+    assert "| abkowitz-reference " in report and "| abkowitz-asymmetric " in report
+    assert "chosen on the training trials alone" in report
+    assert len((folder / "tables" / "selection.csv").read_text().splitlines()) == 1 + 8
+
+
+@pytest.mark.parametrize(
+    ("models", "message"),
+    [
+        ('models = ["abkowitz-reference", "mmg"]', r"models names unknown model\(s\) 'mmg'; known"),
+        ("models = []", "models must be a non-empty list of model names"),
+    ],
+)
+def test_bad_candidate_models_exit_2_and_write_nothing(case_folder, tmp_path, models, message):
+    text = (
+        (case_folder / "case.toml").read_text().replace("[identify]\n", f"[identify]\n{models}\n")
+    )
+    (case_folder / "bad_models.toml").write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_case(case_folder / "bad_models.toml")
+    outcome = CliRunner().invoke(
+        app, ["casestudy", str(case_folder / "bad_models.toml"), "--out", str(tmp_path / "o")]
+    )
+    assert outcome.exit_code == 2 and "[identify]: models" in " ".join(outcome.output.split())
+    assert not (tmp_path / "o").exists()

@@ -17,6 +17,7 @@ runs it.  The packaged ``kvlcc2`` case is the SIMMAN 2008 KVLCC2 free-running te
     train = ["hsva"]                     # the sources the model is identified from
     derivative = "savgol"                # acceleration estimator
     method = "ols"                       # regression estimator
+    models = ["abkowitz-reference", "abkowitz-asymmetric"]  # candidate term sets (optional)
     why = "..."                          # the reason for this choice, for the report
 
     [refine]                             # output-error refinement of the regression (optional)
@@ -28,6 +29,9 @@ runs it.  The packaged ``kvlcc2`` case is the SIMMAN 2008 KVLCC2 free-running te
     advance_pct = [1.8, 2.0]             # |error| range, % of measured
     tactical_diameter_pct = [3.1, 6.2]
 
+``models`` lists registered model names (:data:`shipid.model.MODELS`; default: the ship's own
+model).  With more than one, the term set is chosen by leave-one-training-trial-out prediction
+(:mod:`shipid.jobs.casestudy.selection`) and the chosen one is identified on all training trials.
 Every source not trained on is predicted: each trial from its measured initial state with its
 measured rudder (:func:`shipid.validation.compare_measured`); with a refinement, by the
 regression estimate and by the final one.
@@ -50,6 +54,8 @@ from shipid.identification.pipeline import IdentifiabilityWarning, Pipeline
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.io.formats import Format, load_format
 from shipid.io.importer import import_trials
+from shipid.jobs.casestudy.selection import Selection, select_model
+from shipid.model import MODELS, Model
 from shipid.ship import Ship, load_ship
 from shipid.trial import Trial
 from shipid.validation import MeasuredComparison, StateEnvelope, compare_measured
@@ -58,7 +64,7 @@ Progress = Callable[[str], None]
 BUILTIN_CASES: tuple[str, ...] = ("kvlcc2",)
 _KEYS = {"name", "title", "ship", "data", "sources", "identify", "refine", "anchor", "description"}
 _SOURCE_KEYS = {"format", "files", "description"}
-_IDENTIFY_KEYS = {"train", "derivative", "method", "why"}
+_IDENTIFY_KEYS = {"train", "derivative", "method", "models", "why"}
 _REFINE_KEYS = {
     "segment",
     "continuity",
@@ -96,6 +102,7 @@ class Case:
     train: tuple[str, ...]
     derivative: str
     method: str
+    models: tuple[Model, ...]
     why: str
     anchor: Mapping[str, Any]
     refine: OutputErrorSettings | None = None
@@ -121,6 +128,9 @@ class CaseResult:
         Every trial not trained on, predicted by :attr:`identified` and compared.
     regression_predictions : list of MeasuredComparison or None
         The same by the regression estimate, when the case refines it.
+    selection : Selection or None
+        The term-set selection, when the case lists more than one model; :attr:`case`'s ship
+        then has the chosen model.
     """
 
     case: Case
@@ -130,6 +140,7 @@ class CaseResult:
     envelope: StateEnvelope
     predictions: list[MeasuredComparison]
     regression_predictions: list[MeasuredComparison] | None = None
+    selection: Selection | None = None
 
     @property
     def training(self) -> list[Trial]:
@@ -170,21 +181,40 @@ def parse_case(text: str, origin: str, folder: Path | None) -> Case:
             f"{origin}: [identify] train must name sources of the case "
             f"({', '.join(s.name for s in parsed)}), got {list(train)}"
         )
-    ship = str(document.get("ship", ""))
+    ship = load_ship(_relative(str(document.get("ship", "")), folder))
     return Case(
         name=str(document.get("name", "case")),
         title=str(document.get("title", document.get("name", "case study"))),
         description=str(document.get("description", "")),
-        ship=load_ship(_relative(ship, folder)),
+        ship=ship,
         data=Path(str(document.get("data", "."))),
         sources=parsed,
         train=train,
         derivative=str(identify.get("derivative", "savgol")),
         method=str(identify.get("method", "ols")),
+        models=_models(identify.get("models"), ship, f"{origin} [identify]"),
         why=str(identify.get("why", "")),
         anchor=dict(document.get("anchor", {})),
         **_refine(document.get("refine"), origin),
     )
+
+
+def _models(value: object, ship: Ship, where: str) -> tuple[Model, ...]:
+    """The candidate models a case's ``models`` names (default: the ship's own)."""
+    if value is None:
+        return (ship.model,)
+    known = ", ".join(MODELS)
+    if not isinstance(value, list) or not value or not all(isinstance(n, str) for n in value):
+        raise InputError(f"{where}: models must be a non-empty list of model names ({known})")
+    unknown = [name for name in value if name not in MODELS]
+    if unknown:
+        raise InputError(
+            f"{where}: models names unknown model(s) {', '.join(map(repr, unknown))}; "
+            f"known models: {known}"
+        )
+    if len(set(value)) != len(value):
+        raise InputError(f"{where}: models repeats a name: {value}")
+    return tuple(MODELS[name] for name in value)
 
 
 def _refine(table: object, origin: str) -> dict[str, Any]:
@@ -247,9 +277,12 @@ def run_case(
 ) -> CaseResult:
     """Import every source, identify on the training sources, predict every other trial.
 
-    Raises :class:`InputError` when the training trials cannot determine the coefficients
-    (:meth:`~shipid.identification.Pipeline.fit`), naming those they do not
-    excite.
+    With more than one candidate model, the term set is first chosen on the training trials
+    (:func:`~shipid.jobs.casestudy.selection.select_model`, by the regression without refinement).
+
+        Raises :class:`InputError` when the training trials cannot determine the coefficients
+        (:meth:`~shipid.identification.Pipeline.fit`), naming those they do not
+        excite.
     """
     folder = case.data if data is None else Path(data)
     if not folder.is_dir():
@@ -259,14 +292,14 @@ def run_case(
         progress(f"importing {source.name}")
         trials[source.name] = _import_source(source, folder, case.ship)
     training = [t for name in case.train for t in trials[name]]
+    pipeline = Pipeline(case.derivative, case.method, approach="trial")
+    case, selection = _choose_model(case, training, pipeline, progress)
     progress(f"identifying from {len(training)} trials ({case.derivative}, {case.method})")
-    regression = _identify(
-        Pipeline(case.derivative, case.method, approach="trial"), case, training, progress
-    )
+    regression = _identify(pipeline, case.ship, training, progress)
     identified = regression
     if case.refine is not None:
         refiner = Pipeline(case.derivative, case.method, approach="trial", refine=case.refine)
-        identified = _identify(refiner, case, training, progress)
+        identified = _identify(refiner, case.ship, training, progress)
         assert identified.refinement is not None
         progress(identified.refinement.message)
     envelope = StateEnvelope.of(replace(case.ship, coefficients=identified.values), training)
@@ -281,7 +314,32 @@ def run_case(
         envelope=envelope,
         predictions=_predict(case, identified, held_out, envelope),
         regression_predictions=before,
+        selection=selection,
     )
+
+
+def _choose_model(
+    case: Case, training: list[Trial], pipeline: Pipeline, progress: Progress
+) -> tuple[Case, Selection | None]:
+    """The case with its ship's model the chosen candidate, and the selection if there was one."""
+    selection = None
+    if len(case.models) > 1:
+        selection = select_model(
+            case.ship,
+            case.models,
+            training,
+            lambda ship, rest: _identify(pipeline, ship, rest, progress),
+            progress,
+        )
+        scores = ", ".join(f"{c.model.name} {c.score:.2f}" for c in selection.candidates)
+        progress(
+            f"term set chosen on the training trials: {selection.model.name} "
+            f"(median held-out heading RMSE, deg: {scores})"
+        )
+    model = case.models[0] if selection is None else selection.model
+    if model == case.ship.model:
+        return case, selection
+    return replace(case, ship=replace(case.ship, model=model, coefficients={})), selection
 
 
 def _predict(
@@ -292,7 +350,7 @@ def _predict(
 
 
 def _identify(
-    pipeline: Pipeline, case: Case, training: list[Trial], progress: Progress
+    pipeline: Pipeline, ship: Ship, training: list[Trial], progress: Progress
 ) -> IdentifiedCoefficients:
     """``pipeline`` fitted on ``training``, its warnings and refinement fits told."""
 
@@ -301,7 +359,7 @@ def _identify(
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", IdentifiabilityWarning)
-        identified = pipeline.fit(training, case.ship, progress=told)
+        identified = pipeline.fit(training, ship, progress=told)
     for warning in caught:
         progress(f"warning: {warning.message}")
     return identified

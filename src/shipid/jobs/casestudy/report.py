@@ -5,6 +5,7 @@ Writes, under the chosen folder::
     report.md, report.html          the report (the HTML embeds its figures)
     coefficients/identified.json    the identified model (shipid's coefficient format)
     tables/predictions.csv          every predicted trial: metrics measured, predicted, errors
+    tables/selection.csv            the term-set selection's held-out predictions (if any)
     figures/<trial>.png             measured against predicted, one figure per trial
     trials/<source>/<trial>.csv     the imported trials (shipid's trial format)
 
@@ -24,6 +25,7 @@ from matplotlib.figure import Figure
 from shipid.document import Document
 from shipid.files import staged_directory
 from shipid.jobs.casestudy.case import CaseResult
+from shipid.jobs.casestudy.selection import OVERSHOOTS, Selection
 from shipid.plotting import save_figure
 from shipid.validation import MeasuredComparison
 
@@ -59,6 +61,10 @@ def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path
         result.identified.write_json(folder / "coefficients" / "identified.json")
         (folder / "tables").mkdir()
         predictions_table(result).to_csv(folder / "tables" / "predictions.csv", index=False)
+        if result.selection is not None:
+            held_out_table(result.selection).to_csv(
+                folder / "tables" / "selection.csv", index=False
+            )
         (folder / "figures").mkdir()
         for comparison in result.predictions:
             save_figure(
@@ -157,6 +163,12 @@ def case_document(result: CaseResult) -> Document:
         f"model {case.ship.model.describe()}; accelerations by `{case.derivative}`, "
         f"regression `{case.method}`, each trial primed about its own approach speed.  " + case.why
     )
+    if result.selection is not None:
+        doc.paragraph(_selection_text(result.selection))
+        doc.table(
+            _selection_table(result.selection),
+            "term-set candidates, each predicting every training trial fitted on the others",
+        )
     doc.table(_checks_table(result), "physical sign checks of the identified model")
     doc.paragraph(
         "Physical sign checks (see `shipid.identification.checks`): a failed check is "
@@ -216,6 +228,60 @@ def _data_table(result: CaseResult) -> pd.DataFrame:
                 }
             )
     return pd.DataFrame(rows)
+
+
+def held_out_table(selection: Selection) -> pd.DataFrame:
+    """One row per candidate and held-out trial: heading RMSE and overshoot errors (deg)."""
+    return pd.DataFrame(
+        [
+            {
+                "candidate": candidate.model.name,
+                "trial": h.trial,
+                "heading_rmse_deg": h.heading_rmse_deg,
+                **{key: h.overshoot_errors_deg.get(key) for key in OVERSHOOTS},
+                "problem": h.problem or "",
+            }
+            for candidate in selection.candidates
+            for h in candidate.held_out
+        ]
+    )
+
+
+def _selection_text(selection: Selection) -> str:
+    n = len(selection.candidates[0].held_out)
+    return (
+        f"**Term-set selection.** Each candidate model was fitted on {n - 1} of the {n} "
+        "training trials and predicted the one left out from its measured initial state "
+        "(zig-zags closed loop), for each trial in turn; a candidate's score is the median "
+        "heading RMSE of those predictions, a diverged prediction counting as infinite.  "
+        f"`{selection.model.name}`, the lowest, is used above and below.  It is chosen on the "
+        "training trials alone: the trials predicted in section 3 play no part in the choice."
+    )
+
+
+def _selection_table(selection: Selection) -> pd.DataFrame:
+    rows = []
+    for k, candidate in enumerate(selection.candidates):
+        rmse = candidate.rmse_deg
+        row = {
+            "candidate": candidate.model.name,
+            "terms": str(candidate.model.n_coefficients),
+            "median heading RMSE (deg)": _degrees(candidate.score),
+            "max heading RMSE (deg)": _degrees(float(rmse.max())),
+        }
+        for key, label in zip(OVERSHOOTS, ("1st", "2nd"), strict=True):
+            errors = candidate.overshoot_errors(key)
+            row[f"abs. {label} overshoot error, median / max (deg)"] = (
+                f"{np.median(errors):.2f} / {max(errors):.2f}" if errors else "—"
+            )
+        row["diverged"] = str(candidate.diverged)
+        row["chosen"] = "**yes**" if k == selection.chosen else ""
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _degrees(value: float) -> str:
+    return f"{value:.2f}" if math.isfinite(value) else "inf"
 
 
 def _checks_table(result: CaseResult) -> pd.DataFrame:
