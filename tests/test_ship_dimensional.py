@@ -67,7 +67,7 @@ def test_kvlcc2_prime_masses_match_the_hand_computed_values():
     assert (ship.L, ship.U0, ship.rudder.max_angle) == (320.0, 7.97, pytest.approx(np.radians(35)))
     assert ship.rudder.max_rate == pytest.approx(np.radians(2.34))
     assert ship.starboard_rudder_sign() == -1.0
-    assert ship.model.name == "abkowitz-reference"
+    assert ship.model.name == "abkowitz-asymmetric"
 
 
 def test_small_ship_conversions_by_hand():
@@ -248,7 +248,7 @@ def test_simulate_cli_on_a_ship_without_coefficients_exits_2_and_writes_nothing(
 
 
 def test_model_key_selects_the_model():
-    assert parse_ship(KVLCC2).model.name == "abkowitz-reference"
+    assert parse_ship(KVLCC2).model.name == "abkowitz-asymmetric"
     assert parse_ship(KVLCC2_40).model.name == "abkowitz-40"
     assert parse_ship(KVLCC2.replace(MODEL_LINE, "")).model.name == "abkowitz-40"  # default
     with pytest.raises(InputError, match="unknown model 'abkowitz-thrust'"):
