@@ -269,5 +269,5 @@ def test_simulate_cli_names_a_partial_coefficient_file(tmp_path):
     assert result.exit_code == 2
     message = " ".join(result.stderr.split())  # the console wraps long lines
     assert f"{partial}: coefficient(s) missing: Xu, Xuu" in message
-    assert "give all 39" in message  # the KVLCC2's model
+    assert "give all 54" in message  # the KVLCC2's model
     assert not out.exists()
