@@ -14,6 +14,7 @@ from shipid.cli import app
 from shipid.errors import InputError
 from shipid.jobs.casestudy.case import load_case, run_case
 from shipid.jobs.casestudy.report import write_case
+from shipid.jobs.casestudy.selection import select_model
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate
@@ -24,6 +25,7 @@ from support import (
     source_columns,
     toml_text,
     write_source,
+    zigzag,
 )
 
 pytestmark = pytest.mark.slow  # end to end: case studies run and written
@@ -155,6 +157,8 @@ def test_kvlcc2_case_predicts_the_marin_turns_without_divergence():
         assert abs(turn.errors["speed_loss_pp"]) < 5
     assert all(abs(c.errors["first_overshoot_deg"]) < 1.5 for c in zigzags)
     assert np.isfinite([c.heading_rmse_deg for c in result.predictions]).all()
+    assert result.selection is not None  # the ship file's model is the one the case chooses
+    assert result.selection.model is load_ship("kvlcc2").model
 
 
 SHORT_ZIGZAGS = [(10, "starboard"), (20, "port"), (15, "starboard"), (10, "port")]
@@ -254,3 +258,9 @@ def test_bad_candidate_models_exit_2_and_write_nothing(case_folder, tmp_path, mo
     )
     assert outcome.exit_code == 2 and "[identify]: models" in " ".join(outcome.output.split())
     assert not (tmp_path / "o").exists()
+
+
+def test_choosing_a_term_set_needs_two_training_trials(asymmetric_case):
+    case, _ = asymmetric_case
+    with pytest.raises(InputError, match="needs at least two training trials, got 1"):
+        select_model(case.ship, case.models, [zigzag()], fit=None, progress=print)

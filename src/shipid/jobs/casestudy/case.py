@@ -280,9 +280,8 @@ def run_case(
     With more than one candidate model, the term set is first chosen on the training trials
     (:func:`~shipid.jobs.casestudy.selection.select_model`, by the regression without refinement).
 
-        Raises :class:`InputError` when the training trials cannot determine the coefficients
-        (:meth:`~shipid.identification.Pipeline.fit`), naming those they do not
-        excite.
+    Raises :class:`InputError` when the training trials cannot determine the coefficients
+    (:meth:`~shipid.identification.Pipeline.fit`), naming those they do not excite.
     """
     folder = case.data if data is None else Path(data)
     if not folder.is_dir():

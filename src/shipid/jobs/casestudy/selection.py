@@ -69,6 +69,7 @@ class Candidate:
 
     @property
     def diverged(self) -> int:
+        """Held-out trials not predicted: the prediction diverged or the fit failed."""
         return sum(h.problem is not None for h in self.held_out)
 
     def overshoot_errors(self, key: str) -> list[float]:
@@ -98,6 +99,11 @@ def select_model(
     progress: Callable[[str], None],
 ) -> Selection:
     """Score each of ``models`` by leave-one-trial-out on ``training`` (module docstring)."""
+    if len(training) < 2:
+        raise InputError(
+            f"choosing among {len(models)} models needs at least two training trials, "
+            f"got {len(training)}"
+        )
     candidates = []
     for k, model in enumerate(models, start=1):
         own = replace(ship, model=model, coefficients={})
