@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -146,18 +147,26 @@ def test_unknown_case_and_keys_are_named(case_folder):
 
 @pytest.mark.skipif(not KVLCC2_DATA.is_dir(), reason="the KVLCC2 data are not beside the repo")
 def test_kvlcc2_case_predicts_the_marin_turns_without_divergence():
-    result = run_case(load_case("kvlcc2"), KVLCC2_DATA)
+    case = load_case("kvlcc2")  # the ship file's model; its choice is checked by the long test
+    result = run_case(replace(case, models=(case.ship.model,)), KVLCC2_DATA)
     turns = [c for c in result.predictions if c.kind == "turning"]
     zigzags = [c for c in result.predictions if c.kind == "zigzag"]
     assert len(turns) == 2 and len(zigzags) == 4
     assert all(c.problem is None for c in result.predictions)
     for turn in turns:  # the anchor level (Alexandersson et al. 2022) is 1.8-6.2 %
         assert abs(turn.errors["advance_pct"]) < 5
+        assert abs(turn.errors["transfer_pct"]) < 5
         assert abs(turn.errors["tactical_diameter_pct"]) < 5
         assert abs(turn.errors["speed_loss_pp"]) < 5
     assert all(abs(c.errors["first_overshoot_deg"]) < 1.5 for c in zigzags)
     assert np.isfinite([c.heading_rmse_deg for c in result.predictions]).all()
-    assert result.selection is not None  # the ship file's model is the one the case chooses
+
+
+@pytest.mark.long
+@pytest.mark.skipif(not KVLCC2_DATA.is_dir(), reason="the KVLCC2 data are not beside the repo")
+def test_the_kvlcc2_ship_files_model_is_the_one_the_case_chooses():
+    result = run_case(load_case("kvlcc2"), KVLCC2_DATA)
+    assert result.selection is not None
     assert result.selection.model is load_ship("kvlcc2").model
 
 
