@@ -12,14 +12,15 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from shipid.errors import non_negative, positive
-from shipid.identification.svr_solver import solve_svr
+from shipid.errors import InputError, non_negative, positive
+from shipid.identification.svr_solver import solve_svr_batch
 
 
 @dataclass(frozen=True)
@@ -93,35 +94,60 @@ def fit_svr(
     on the distance to the optimum), ``n_iter`` and ``converged``; a fit that did not reach
     ``tol`` (relative gap) within ``max_iter`` iterations warns with category ``warning``.
     """
-    positive(C, "C")
-    non_negative(epsilon, "epsilon")
+    return fit_svr_grid(X, y, [(C, epsilon)], fit_intercept, tol, max_iter, warning)[0]
+
+
+def fit_svr_grid(
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    points: Sequence[tuple[float, float]],
+    fit_intercept: bool = True,
+    tol: float = 1e-8,
+    max_iter: int = 100,
+    warning: type[Warning] = RuntimeWarning,
+) -> list[LinearFit]:
+    """:func:`fit_svr` of the same ``X``, ``y`` at every ``(C, epsilon)`` of ``points``, the
+    standardised problems solved together by
+    :func:`~shipid.identification.svr_solver.solve_svr_batch`; one fit per point, in order
+    (their ``fit_time_s`` is the time of the whole batch)."""
+    if not points:
+        raise InputError("fit_svr_grid: no (C, epsilon) points given")
+    for C, epsilon in points:
+        positive(C, "C")
+        non_negative(epsilon, "epsilon")
     started = time.perf_counter()
     Xs, ys, column_scale, target_scale = standardise(X, y)
-    weights = target_scale / (C * column_scale**2)
+    Cs, epsilons = (np.array(values, dtype=np.float64) for values in zip(*points, strict=True))
+    weights = target_scale / (Cs[:, None] * column_scale**2)
     if fit_intercept:
         Xs = np.column_stack([Xs, np.ones(len(ys))])
-        weights = np.append(weights, 0.0)
-    solution = solve_svr(Xs, ys, weights, epsilon / target_scale, tol, max_iter)
-    scale = C * target_scale
-    p = X.shape[1]
-    if not solution.converged:
-        warnings.warn(
-            f"LinearEpsilonSVR stopped after {solution.iterations} iterations with a "
-            f"relative optimality gap of {solution.gap / max(solution.primal, 1e-300):.2g}",
-            warning,
-            stacklevel=3,
+        weights = np.column_stack([weights, np.zeros(len(Cs))])
+    solutions = solve_svr_batch(Xs, ys, weights, epsilons / target_scale, tol, max_iter)
+    elapsed = time.perf_counter() - started
+    fits = []
+    for C, solution in zip(Cs, solutions, strict=True):
+        if not solution.converged:
+            warnings.warn(
+                f"LinearEpsilonSVR stopped after {solution.iterations} iterations with a "
+                f"relative optimality gap of {solution.gap / max(solution.primal, 1e-300):.2g}",
+                warning,
+                stacklevel=4,
+            )
+        z = solution.z * target_scale
+        fits.append(
+            LinearFit(
+                coef=z[: X.shape[1]] / column_scale,
+                intercept=float(z[-1]) if fit_intercept else 0.0,
+                info={
+                    "objective": C * target_scale * solution.primal,
+                    "duality_gap": C * target_scale * solution.gap,
+                    "n_iter": solution.iterations,
+                    "converged": solution.converged,
+                    "fit_time_s": elapsed,
+                },
+            )
         )
-    return LinearFit(
-        coef=solution.z[:p] * target_scale / column_scale,
-        intercept=float(solution.z[p] * target_scale) if fit_intercept else 0.0,
-        info={
-            "objective": scale * solution.primal,
-            "duality_gap": scale * solution.gap,
-            "n_iter": solution.iterations,
-            "converged": solution.converged,
-            "fit_time_s": time.perf_counter() - started,
-        },
-    )
+    return fits
 
 
 def fit_least_squares(

@@ -6,8 +6,10 @@ the held-out trial (:func:`leave_one_group_out` with the trial index as group).
 The score is the held-out *target* prediction error, the root mean square of
 ``y - X w`` over the held-out rows divided by the root mean square of its targets (so that
 manoeuvres of different severity weigh alike), averaged over the held-out trials; lower is
-better.  Grid points run through a :class:`~shipid.executor.Executor` (by default ``n_jobs``
-local processes).
+better.  One task per (equation, held-out trial) fits every grid point
+(:func:`fit_grid`: for ``svr`` the whole grid is one batch of
+:func:`~shipid.identification.svr_solver.solve_svr_batch`); the tasks run through a
+:class:`~shipid.executor.Executor` (by default ``n_jobs`` local processes).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from numpy.typing import NDArray
 from shipid.errors import InputError
 from shipid.executor import Executor
 from shipid.identification.fit import SVR_METHODS, check_settings, fit_equation
+from shipid.identification.linear import LinearFit, fit_svr_grid
 from shipid.identification.regression import RegressionProblem
 from shipid.terms import EQUATIONS
 
@@ -72,21 +75,33 @@ def leave_one_group_out(
     ]
 
 
-def held_out_score(
+def fit_grid(
     method: str,
-    C: float,
-    epsilon: float,
     X: NDArray[np.float64],
     y: NDArray[np.float64],
-    groups: NDArray[np.int64],
+    points: Sequence[tuple[float, float]],
+) -> list[LinearFit]:
+    """:func:`~shipid.identification.fit.fit_equation` at every ``(C, epsilon)`` of ``points``;
+    for ``svr`` (no intercept, as :func:`~shipid.identification.fit.fit_equation` fits it) the
+    points are solved together by :func:`~shipid.identification.linear.fit_svr_grid`."""
+    if method == "svr":
+        return fit_svr_grid(X, y, points, fit_intercept=False)
+    return [fit_equation(method, X, y, C, epsilon) for C, epsilon in points]
+
+
+def fold_scores(
+    method: str,
+    points: Sequence[tuple[float, float]],
+    X_train: NDArray[np.float64],
+    y_train: NDArray[np.float64],
+    X_test: NDArray[np.float64],
+    y_test: NDArray[np.float64],
 ) -> NDArray[np.float64]:
-    """Normalised held-out RMS target error of each leave-one-group-out fold, shape (folds,)."""
-    scores = []
-    for train, test in leave_one_group_out(groups):
-        fitted = fit_equation(method, X[train], y[train], C, epsilon)
-        residual = y[test] - fitted.predict(X[test])
-        scores.append(np.sqrt(np.mean(residual**2) / np.mean(y[test] ** 2)))
-    return np.array(scores)
+    """The normalised held-out RMS target error of the fit on ``(X_train, y_train)`` at each
+    ``(C, epsilon)`` of ``points``, scored on ``(X_test, y_test)``: shape (len(points),)."""
+    fits = fit_grid(method, X_train, y_train, points)
+    normal = np.mean(y_test**2)
+    return np.array([np.sqrt(np.mean((y_test - f.predict(X_test)) ** 2) / normal) for f in fits])
 
 
 def search_hyperparameters(
@@ -110,9 +125,9 @@ def search_hyperparameters(
     n_jobs : int
         Local worker processes of the default executor.
     progress : callable, optional
-        Called as ``progress(done, total)`` after each grid point.
+        Called as ``progress(done, total)`` after each (equation, held-out trial) task.
     executor : Executor, optional
-        Where the grid points run (default ``Executor(n_jobs)``).
+        Where the tasks run (default ``Executor(n_jobs)``).
     """
     import pandas as pd
 
@@ -127,18 +142,26 @@ def search_hyperparameters(
     for C in C_grid:
         for epsilon in epsilon_grid:
             check_settings(method, C, epsilon)
-    points = [
-        (eq, float(C), float(eps)) for eq in EQUATIONS for C in C_grid for eps in epsilon_grid
-    ]
+    points = [(float(C), float(eps)) for C in C_grid for eps in epsilon_grid]
+    folds = leave_one_group_out(problem.trial_index)
     tasks = [
-        (method, eq, C, eps, problem.features[eq], problem.targets[eq], problem.trial_index)
-        for eq, C, eps in points
+        (method, points, X[train], y[train], X[test], y[test])
+        for X, y in ((problem.features[eq], problem.targets[eq]) for eq in EQUATIONS)
+        for train, test in folds
     ]
-    rows = []
-    for done, (_, row) in enumerate((executor or Executor(n_jobs)).run(_scored, tasks), start=1):
-        rows.append(row)
+    scores = np.empty((len(tasks), len(points)))  # rows: (equation, held-out trial)
+    for done, (index, fold) in enumerate(
+        (executor or Executor(n_jobs)).run(fold_scores, tasks), start=1
+    ):
+        scores[index] = fold
         if progress is not None:
-            progress(done, len(points))
+            progress(done, len(tasks))
+    by_fold = scores.reshape(len(EQUATIONS), len(folds), len(points))
+    rows = [
+        (eq, C, eps, float(by_fold[e, :, k].mean()), float(by_fold[e, :, k].std()))
+        for e, eq in enumerate(EQUATIONS)
+        for k, (C, eps) in enumerate(points)
+    ]
     table = (
         pd.DataFrame(rows, columns=["equation", "C", "epsilon", "score", "score_std"])
         .sort_values(["equation", "C", "epsilon"], key=_equation_order)
@@ -149,19 +172,6 @@ def search_hyperparameters(
         winner = table.loc[table[table["equation"] == eq]["score"].idxmin()]
         best[eq] = {"C": float(winner["C"]), "epsilon": float(winner["epsilon"])}
     return SearchResult(table, best)
-
-
-def _scored(
-    method: str,
-    equation: str,
-    C: float,
-    epsilon: float,
-    X: NDArray[np.float64],
-    y: NDArray[np.float64],
-    groups: NDArray[np.int64],
-) -> tuple[str, float, float, float, float]:
-    scores = held_out_score(method, C, epsilon, X, y, groups)
-    return equation, C, epsilon, float(scores.mean()), float(scores.std())
 
 
 def _equation_order(column: pd.Series) -> pd.Series:

@@ -40,17 +40,30 @@ and the solver stops only when the duality gap ``F(z) - D(beta)``, evaluated fro
 ``beta`` alone (not from the solver's internal variables), is below ``tol`` relative to ``F``.
 Weak duality makes this a bound on the distance to the optimum that does not depend on the
 algorithm being right.  The tests compare the result with HiGHS (LP limit) and libsvm.
+
+Many problems at once
+---------------------
+:func:`solve_svr_batch` solves a stack of these problems sharing ``A`` and ``y`` (a grid of
+``C`` and ``eps`` on one data set), :func:`solve_svr` being its batch of one.  The iterations
+run in step on arrays with a leading batch axis, which removes most of the per-iteration
+interpreter cost of many small array operations; the least-squares start is computed once;
+each problem stops, and leaves the batch, when its own certified gap meets ``tol``.  The
+``p x p`` systems stay QR-factored one by one: their weights differ per problem, and forming
+the normal matrices, which would batch into one matrix product, squares the condition number
+the weights make large near the optimum.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import cast
 
 import numpy as np
-from numpy.typing import NDArray
-from scipy.linalg import solve_triangular
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dgeqrf, dpotrs
 from threadpoolctl import threadpool_limits
+
+from shipid.errors import InputError
 
 _STEP_FRACTION = 0.99  # fraction of the distance to the boundary taken by each step
 
@@ -89,47 +102,54 @@ def primal_objective(
     A: NDArray[np.float64],
     y: NDArray[np.float64],
     q: NDArray[np.float64],
-    eps: float,
+    eps: ArrayLike,
     z: NDArray[np.float64],
-) -> float:
-    """``F(z) = 1/2 sum_j q_j z_j^2 + sum_i max(0, |y_i - a_i z| - eps)``."""
-    return float(0.5 * z @ (q * z) + np.maximum(np.abs(y - A @ z) - eps, 0.0).sum())
+) -> NDArray[np.float64]:
+    """``F(z) = 1/2 sum_j q_j z_j^2 + sum_i max(0, |y_i - a_i z| - eps)``.
+
+    ``q`` and ``z`` of shape (p,) or (B, p) and ``eps`` a float or shape (B,) give one value
+    per problem: shape () or (B,).
+    """
+    loss = np.maximum(np.abs(y - z @ A.T) - np.asarray(eps)[..., None], 0.0).sum(axis=-1)
+    return np.asarray(0.5 * (q * z * z).sum(axis=-1) + loss)
 
 
 def dual_objective(
     A: NDArray[np.float64],
     y: NDArray[np.float64],
     q: NDArray[np.float64],
-    eps: float,
+    eps: ArrayLike,
     beta: NDArray[np.float64],
-) -> float:
-    """``D(beta)`` for a dual-feasible ``beta`` (see :func:`feasible_dual`)."""
-    u = A.T @ beta
+) -> NDArray[np.float64]:
+    """``D(beta)`` for a dual-feasible ``beta`` (see :func:`feasible_dual`), shape (n,) or
+    (B, n), with ``q`` and ``eps`` as in :func:`primal_objective`: shape () or (B,)."""
+    u = beta @ A
     regularised = q > 0
-    return float(
-        y @ beta
-        - eps * np.abs(beta).sum()
-        - 0.5 * u[regularised] @ (u[regularised] / q[regularised])
+    quadratic = np.where(regularised, u * u / np.where(regularised, q, 1.0), 0.0)
+    return np.asarray(
+        beta @ y - np.asarray(eps) * np.abs(beta).sum(axis=-1) - 0.5 * quadratic.sum(axis=-1)
     )
 
 
 def feasible_dual(
     A: NDArray[np.float64], q: NDArray[np.float64], beta: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """Make ``beta`` dual feasible: remove its component violating ``(A'beta)_j = 0`` for the
-    unregularised unknowns (``q_j = 0``) by least squares, then scale it into ``|beta_i| <= 1``."""
+    """Make ``beta`` (shape (n,) or (B, n)) dual feasible: remove its component violating
+    ``(A'beta)_j = 0`` for the unregularised unknowns (``q_j = 0``, ``q`` shape (p,)) by least
+    squares, then scale each row into ``|beta_i| <= 1``."""
     free = q == 0
     if np.any(free):
         Af = A[:, free]
-        beta = beta - Af @ np.linalg.lstsq(Af, beta, rcond=None)[0]
-    return beta / max(1.0, float(np.abs(beta).max(initial=0.0)))
+        beta = beta - (Af @ np.linalg.lstsq(Af, beta.T, rcond=None)[0]).T
+    return beta / np.maximum(1.0, np.abs(beta).max(axis=-1, keepdims=True, initial=0.0))
 
 
 @dataclass(frozen=True)
 class _Iterate:
-    """Interior point: ``z``; slacks ``xi, xs`` (xi*) and constraint slacks ``s1, s2``; the
-    multipliers ``l1, l2`` of the two tube constraints and ``m1, m2`` of ``xi, xs >= 0``
-    (dual feasibility asks ``l + m = 1``; tracking ``m`` keeps ``1 - l`` exact near 1)."""
+    """Interior points of a batch of B problems: ``z`` (B, p); slacks ``xi, xs`` (xi*) and
+    constraint slacks ``s1, s2``; the multipliers ``l1, l2`` of the two tube constraints and
+    ``m1, m2`` of ``xi, xs >= 0``, each (B, n) (dual feasibility asks ``l + m = 1``; tracking
+    ``m`` keeps ``1 - l`` exact near 1)."""
 
     z: NDArray[np.float64]
     xi: NDArray[np.float64]
@@ -145,65 +165,103 @@ class _Iterate:
         """The four complementary products (l1 s1, m1 xi, l2 s2, m2 xs)."""
         return self.l1 * self.s1, self.m1 * self.xi, self.l2 * self.s2, self.m2 * self.xs
 
-    def gap(self) -> float:
-        """Mean complementary product."""
-        return float(sum(p.sum() for p in self.pairs()) / (4 * len(self.l1)))
+    def gap(self) -> NDArray[np.float64]:
+        """Mean complementary product of each problem, shape (B,)."""
+        total = sum(p.sum(axis=1) for p in self.pairs())
+        return np.asarray(total) / (4 * self.l1.shape[1])
 
     def positive(self) -> tuple[NDArray[np.float64], ...]:
         """Every variable that must stay positive."""
         return self.xi, self.xs, self.s1, self.s2, self.l1, self.l2, self.m1, self.m2
 
-    def moved(self, step: _Iterate, alpha: float) -> _Iterate:
-        return _Iterate(*(getattr(self, f) + alpha * getattr(step, f) for f in _FIELDS))
+    def moved(self, step: _Iterate, alpha: NDArray[np.float64]) -> _Iterate:
+        """``self + alpha step`` with one step length per problem, ``alpha`` shape (B,)."""
+        a = alpha[:, None]
+        return _Iterate(*(getattr(self, f) + a * getattr(step, f) for f in _FIELDS))
+
+    def take(self, keep: NDArray[np.bool_]) -> _Iterate:
+        """The problems where ``keep`` (shape (B,)) is true."""
+        return _Iterate(*(getattr(self, f)[keep] for f in _FIELDS))
 
 
 _FIELDS = ("z", "xi", "xs", "s1", "s2", "l1", "l2", "m1", "m2")
 
 
-def _start(A: NDArray[np.float64], y: NDArray[np.float64], eps: float) -> _Iterate:
-    """Least-squares ``z`` with slacks shifted by the residual scale into the interior."""
+def _start(A: NDArray[np.float64], y: NDArray[np.float64], eps: NDArray[np.float64]) -> _Iterate:
+    """Least-squares ``z`` (one solve for the batch) with slacks shifted by the residual scale
+    into the interior; ``eps`` shape (B,)."""
     z = np.asarray(np.linalg.lstsq(A, y, rcond=None)[0], dtype=np.float64)
     r = y - A @ z
     shift = max(float(np.sqrt(np.mean(r * r))), float(np.sqrt(np.mean(y * y))), 1e-300)
-    xi = np.maximum(r - eps, 0.0) + shift
-    xs = np.maximum(-r - eps, 0.0) + shift
-    half = np.full_like(y, 0.5)
+    tube = eps[:, None]
+    xi = np.maximum(r - tube, 0.0) + shift
+    xs = np.maximum(-r - tube, 0.0) + shift
+    half = np.full_like(xi, 0.5)
     return _Iterate(
-        z, xi, xs, xi - (r - eps), xs - (-r - eps), half, half.copy(), half.copy(), half.copy()
+        np.tile(z, (len(eps), 1)),
+        xi,
+        xs,
+        xi - (r - tube),
+        xs - (-r - tube),
+        half,
+        half.copy(),
+        half.copy(),
+        half.copy(),
     )
 
 
-def _max_step(x: _Iterate, d: _Iterate) -> float:
-    """Largest alpha in (0, 1] keeping every slack and multiplier positive."""
-    ratios = [1.0]
+def _max_step(x: _Iterate, d: _Iterate) -> NDArray[np.float64]:
+    """Per problem, the largest alpha in (0, 1] keeping every slack and multiplier positive:
+    ``1 / max(1, -d_i / x_i)`` over them all."""
+    shrink = np.ones(len(x.z))
     for value, change in zip(x.positive(), d.positive(), strict=True):
-        falling = change < 0
-        if np.any(falling):
-            ratios.append(float(np.min(-value[falling] / change[falling])))
-    return min(ratios)
+        shrink = np.maximum(shrink, (-change / value).max(axis=1))
+    return 1.0 / shrink
 
 
 class _NormalFactor:
-    """Solves ``(A' W A + Q) x = b`` through the QR factor of ``[W^1/2 A; Q^1/2]``.
+    """Solves ``(A' W_b A + Q_b) x_b = r_b`` for each problem b through the QR factor of
+    ``[W_b^1/2 A; Q_b^1/2]``.
 
     Near the optimum the weights ``W`` span many decades; working with the triangular factor
     ``R`` (``R'R = A'WA + Q``) instead of forming the normal matrix squares no condition number.
+    Each ``R`` comes from LAPACK's ``dgeqrf`` and each solve is its ``dpotrs`` with ``R`` (two
+    triangular solves), called per problem: numpy's stacked QR and scipy's batched
+    triangular solves cost several times more at these sizes.
     """
 
-    def __init__(
-        self, A: NDArray[np.float64], weight: NDArray[np.float64], q: NDArray[np.float64]
-    ) -> None:
-        stacked = np.vstack([A * np.sqrt(weight)[:, None], np.diag(np.sqrt(q))])
-        self.r = cast(NDArray[np.float64], np.linalg.qr(stacked, mode="r"))
-        tiny = np.abs(np.diag(self.r)) <= 1e-300
-        self.r[tiny, tiny] = 1e-300
+    def __init__(self, work: _Workspace, weight: NDArray[np.float64], q: NDArray[np.float64]):
+        n, p = work.n, work.p
+        stacked = work.matrices[: len(q)]
+        np.multiply(work.At, np.sqrt(weight)[:, None, :], out=stacked[:, :, :n])
+        stacked[:, :, n:] = 0.0
+        stacked[:, work.diagonal, n + work.diagonal] = np.sqrt(q)
+        # stacked[b].T is the Fortran-ordered (n + p, p) matrix dgeqrf factors in place
+        self.r = np.array([dgeqrf(m.T, overwrite_a=True)[0][:p] for m in stacked])
+        diagonal = self.r[:, work.diagonal, work.diagonal]
+        self.r[:, work.diagonal, work.diagonal] = np.where(
+            np.abs(diagonal) <= 1e-300, 1e-300, diagonal
+        )
 
     def solve(self, rhs: NDArray[np.float64]) -> NDArray[np.float64]:
-        return solve_triangular(self.r, solve_triangular(self.r, rhs, trans="T"))
+        """``x`` (B, p) for ``rhs`` (B, p)."""
+        return np.array([dpotrs(r, b)[0] for r, b in zip(self.r, rhs, strict=True)])
+
+
+class _Workspace:
+    """What every iteration of one batch reuses: ``A'`` contiguous and the memory of the
+    stacked matrices of :class:`_NormalFactor`."""
+
+    def __init__(self, A: NDArray[np.float64], batch: int) -> None:
+        self.A = A
+        self.n, self.p = A.shape
+        self.At = np.ascontiguousarray(A.T)
+        self.matrices = np.empty((batch, self.p, self.n + self.p))
+        self.diagonal = np.arange(self.p)
 
 
 class _Newton:
-    """The Newton system at one iterate, with the per-sample variables eliminated.
+    """The Newton systems at one batch of iterates, with the per-sample variables eliminated.
 
     Linearised, the complementarity rows give ``ds1 = (c1 - s1 dl1) / l1`` and
     ``dxi = (c3 - xi dm1) / m1`` with ``dm1 = rm1 - dl1``; the tube rows then give
@@ -211,27 +269,29 @@ class _Newton:
     ``(Q + A' D A) dz = A'(e1 - e2) - rd`` with ``D = 1/h1 + 1/h2``.
     """
 
-    def __init__(self, A, y, q, eps, x: _Iterate) -> None:
-        self.A, self.x = A, x
+    def __init__(self, work: _Workspace, y, q, eps, x: _Iterate) -> None:
+        self.work, self.x = work, x
+        self.pairs = x.pairs()
         self.h1 = x.s1 / x.l1 + x.xi / x.m1
         self.h2 = x.s2 / x.l2 + x.xs / x.m2
         weight = 1 / self.h1 + 1 / self.h2
-        self.factor = _NormalFactor(A, weight, q)
-        Az = A @ x.z
-        self.rd = q * x.z - A.T @ (x.l1 - x.l2)
-        self.rp1 = x.s1 - x.xi - (Az - y + eps)
-        self.rp2 = x.s2 - x.xs - (y - Az + eps)
+        self.factor = _NormalFactor(work, weight, q)
+        Az = x.z @ work.At
+        tube = eps[:, None]
+        self.rd = q * x.z - (x.l1 - x.l2) @ work.A
+        self.rp1 = x.s1 - x.xi - (Az - y + tube)
+        self.rp2 = x.s2 - x.xs - (y - Az + tube)
         self.rm1 = 1 - x.l1 - x.m1
         self.rm2 = 1 - x.l2 - x.m2
 
     def direction(self, targets: tuple[NDArray[np.float64], ...]) -> _Iterate:
         """Step making each complementary product equal its ``targets`` entry (linearised)."""
-        x, A = self.x, self.A
-        c1, c3, c2, c4 = (t - p for t, p in zip(targets, x.pairs(), strict=True))
+        x, A = self.x, self.work.A
+        c1, c3, c2, c4 = (t - p for t, p in zip(targets, self.pairs, strict=True))
         e1 = (self.rp1 + c1 / x.l1 - (c3 - x.xi * self.rm1) / x.m1) / self.h1
         e2 = (self.rp2 + c2 / x.l2 - (c4 - x.xs * self.rm2) / x.m2) / self.h2
-        dz = self.factor.solve(A.T @ (e1 - e2) - self.rd)
-        Adz = A @ dz
+        dz = self.factor.solve((e1 - e2) @ A - self.rd)
+        Adz = dz @ self.work.At
         dl1 = e1 - Adz / self.h1
         dl2 = e2 + Adz / self.h2
         dm1 = self.rm1 - dl1
@@ -282,47 +342,120 @@ def solve_svr(
         The iterations also stop once the complementarity has fallen by 1e-14 from the start,
         where rounding rather than progress dominates.
     """
+    return solve_svr_batch(A, y, np.asarray(q)[None], [eps], tol, max_iter)[0]
+
+
+def solve_svr_batch(
+    A: NDArray[np.float64],
+    y: NDArray[np.float64],
+    q: NDArray[np.float64],
+    eps: Sequence[float] | NDArray[np.float64],
+    tol: float = 1e-9,
+    max_iter: int = 100,
+) -> list[SVRSolution]:
+    """:func:`solve_svr` for B problems sharing ``A`` (n, p) and ``y`` (n,), solved together.
+
+    Problem b has the weights ``q[b]`` (``q`` shape (B, p), all rows with their zeros at the
+    same unknowns) and the tube half-width ``eps[b]`` (shape (B,)).  Each problem stops when
+    its own certified gap meets ``tol`` (or its complementarity floor is reached) and answers
+    with its own best certified iterate, as :func:`solve_svr` would alone.
+
+    Returns
+    -------
+    list of SVRSolution
+        One per problem, in order.
+    """
+    q = np.asarray(q, dtype=np.float64)
+    tubes = np.asarray(eps, dtype=np.float64)
+    if q.ndim != 2 or tubes.shape != (len(q),) or q.shape[1] != A.shape[1]:
+        raise InputError(
+            f"solve_svr_batch: q must be (B, {A.shape[1]}) and eps (B,), got {q.shape} "
+            f"and {tubes.shape}"
+        )
+    if np.any((q == 0) != (q[0] == 0)):
+        raise InputError("solve_svr_batch: every problem must leave the same unknowns free")
     # one BLAS thread: the thin QR factors of every iteration ran 2x slower with the default
     # threads on a busy 2-core machine (shipid identify: 18 s against 36 s), and gain nothing
     with threadpool_limits(limits=1, user_api="blas"):
-        return _iterate(A, y, q, eps, tol, max_iter)
+        return _iterate(A, y, q, tubes, tol, max_iter)
+
+
+@dataclass
+class _Best:
+    """Per problem of a batch, its iterate with the smallest certified gap so far."""
+
+    z: NDArray[np.float64]
+    beta: NDArray[np.float64]
+    primal: NDArray[np.float64]
+    dual: NDArray[np.float64]
+    iterations: NDArray[np.int64]
+    converged: NDArray[np.bool_]
+
+    def solutions(self) -> list[SVRSolution]:
+        return [
+            SVRSolution(
+                self.z[b],
+                self.beta[b],
+                float(self.primal[b]),
+                float(self.dual[b]),
+                int(self.iterations[b]),
+                bool(self.converged[b]),
+            )
+            for b in range(len(self.z))
+        ]
 
 
 def _iterate(
     A: NDArray[np.float64],
     y: NDArray[np.float64],
     q: NDArray[np.float64],
-    eps: float,
+    eps: NDArray[np.float64],
     tol: float,
     max_iter: int,
-) -> SVRSolution:
-    """The Mehrotra iterations of :func:`solve_svr`."""
+) -> list[SVRSolution]:
+    """The Mehrotra iterations of :func:`solve_svr_batch`, on the problems still running."""
+    batch, (n, p) = len(q), A.shape
     x = _start(A, y, eps)
+    work = _Workspace(A, batch)
     floor = 1e-14 * x.gap()
     scale = 1e-6 * float(np.abs(y).sum())
-    best: SVRSolution | None = None
+    best = _Best(
+        np.zeros((batch, p)),
+        np.zeros((batch, n)),
+        np.full(batch, np.nan),
+        np.full(batch, np.nan),
+        np.zeros(batch, dtype=np.int64),
+        np.zeros(batch, dtype=bool),
+    )
+    running = np.arange(batch)
     for iteration in range(1, max_iter + 1):
-        x = _mehrotra_step(A, y, q, eps, x)
-        beta = feasible_dual(A, q, x.l1 - x.l2)
-        primal = primal_objective(A, y, q, eps, x.z)
-        dual = dual_objective(A, y, q, eps, beta)
-        converged = primal - dual <= tol * max(primal, scale)
-        if best is None or primal - dual < best.gap:
-            best = SVRSolution(x.z, beta, primal, dual, iteration, converged)
-        if converged or x.gap() < floor:
+        x = _mehrotra_step(work, y, q[running], eps[running], x)
+        beta = feasible_dual(A, q[0], x.l1 - x.l2)
+        primal = primal_objective(A, y, q[running], eps[running], x.z)
+        dual = dual_objective(A, y, q[running], eps[running], beta)
+        converged = primal - dual <= tol * np.maximum(primal, scale)
+        better = (best.iterations[running] == 0) | (
+            primal - dual < best.primal[running] - best.dual[running]
+        )
+        to = running[better]
+        best.z[to], best.beta[to] = x.z[better], beta[better]
+        best.primal[to], best.dual[to] = primal[better], dual[better]
+        best.iterations[to], best.converged[to] = iteration, converged[better]
+        going = ~(converged | (x.gap() < floor[running]))
+        if not going.any():
             break
-    assert best is not None
-    return best
+        x, running = x.take(going), running[going]
+    return best.solutions()
 
 
-def _mehrotra_step(A, y, q, eps, x: _Iterate) -> _Iterate:
-    """One predictor-corrector step: an affine-scaling predictor sets the centring target
-    ``(mu_aff / mu)^3 mu`` and its second-order terms correct the step."""
-    newton = _Newton(A, y, q, eps, x)
-    zero = np.zeros(len(y))
+def _mehrotra_step(work: _Workspace, y, q, eps, x: _Iterate) -> _Iterate:
+    """One predictor-corrector step of each problem: an affine-scaling predictor sets the
+    centring target ``(mu_aff / mu)^3 mu`` and its second-order terms correct the step."""
+    newton = _Newton(work, y, q, eps, x)
+    zero = np.zeros_like(x.l1)
     affine = newton.direction((zero, zero, zero, zero))
     mu = x.gap()
-    target = (x.moved(affine, _max_step(x, affine)).gap() / mu) ** 3 * mu
+    target = ((x.moved(affine, _max_step(x, affine)).gap() / mu) ** 3 * mu)[:, None]
     corrections = (
         affine.l1 * affine.s1,
         affine.m1 * affine.xi,
@@ -330,4 +463,4 @@ def _mehrotra_step(A, y, q, eps, x: _Iterate) -> _Iterate:
         affine.m2 * affine.xs,
     )
     step = newton.direction(tuple(target - c for c in corrections))
-    return x.moved(step, min(1.0, _STEP_FRACTION * _max_step(x, step)))
+    return x.moved(step, np.minimum(1.0, _STEP_FRACTION * _max_step(x, step)))
