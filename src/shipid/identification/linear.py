@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError, non_negative, positive
-from shipid.identification.svr_solver import solve_svr_batch
+from shipid.identification.svr_solver import SVRSolution, solve_svr_batch
 
 
 @dataclass(frozen=True)
@@ -124,30 +124,43 @@ def fit_svr_grid(
         weights = np.column_stack([weights, np.zeros(len(Cs))])
     solutions = solve_svr_batch(Xs, ys, weights, epsilons / target_scale, tol, max_iter)
     elapsed = time.perf_counter() - started
-    fits = []
+    fits = []  # a loop, not a comprehension: the warnings' stacklevel counts frames
     for C, solution in zip(Cs, solutions, strict=True):
-        if not solution.converged:
-            warnings.warn(
-                f"LinearEpsilonSVR stopped after {solution.iterations} iterations with a "
-                f"relative optimality gap of {solution.gap / max(solution.primal, 1e-300):.2g}",
-                warning,
-                stacklevel=4,
-            )
-        z = solution.z * target_scale
         fits.append(
-            LinearFit(
-                coef=z[: X.shape[1]] / column_scale,
-                intercept=float(z[-1]) if fit_intercept else 0.0,
-                info={
-                    "objective": C * target_scale * solution.primal,
-                    "duality_gap": C * target_scale * solution.gap,
-                    "n_iter": solution.iterations,
-                    "converged": solution.converged,
-                    "fit_time_s": elapsed,
-                },
-            )
+            _user_units(solution, C, column_scale, target_scale, fit_intercept, elapsed, warning)
         )
     return fits
+
+
+def _user_units(
+    solution: SVRSolution,
+    C: float,
+    column_scale: NDArray[np.float64],
+    target_scale: float,
+    fit_intercept: bool,
+    elapsed: float,
+    warning: type[Warning],
+) -> LinearFit:
+    """The fit of one standardised solution in the user's units (warning if not converged)."""
+    if not solution.converged:
+        warnings.warn(
+            f"LinearEpsilonSVR stopped after {solution.iterations} iterations with a "
+            f"relative optimality gap of {solution.gap / max(solution.primal, 1e-300):.2g}",
+            warning,
+            stacklevel=5,  # the caller of fit_svr
+        )
+    z = solution.z * target_scale
+    return LinearFit(
+        coef=z[: len(column_scale)] / column_scale,
+        intercept=float(z[-1]) if fit_intercept else 0.0,
+        info={
+            "objective": C * target_scale * solution.primal,
+            "duality_gap": C * target_scale * solution.gap,
+            "n_iter": solution.iterations,
+            "converged": solution.converged,
+            "fit_time_s": elapsed,
+        },
+    )
 
 
 def fit_least_squares(

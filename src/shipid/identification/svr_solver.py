@@ -391,6 +391,23 @@ class _Best:
     iterations: NDArray[np.int64]
     converged: NDArray[np.bool_]
 
+    @classmethod
+    def empty(cls, batch: int, n: int, p: int) -> _Best:
+        nan = np.full(batch, np.nan)
+        zero = np.zeros(batch, dtype=np.int64)
+        return cls(np.zeros((batch, p)), np.zeros((batch, n)), nan, nan.copy(), zero, zero > 0)
+
+    def update(self, running, iteration, z, beta, primal, dual, converged) -> None:
+        """Keep the iterate of each running problem (indices ``running``) whose gap is smaller
+        than its best so far (any iterate at the first)."""
+        better = (self.iterations[running] == 0) | (
+            primal - dual < self.primal[running] - self.dual[running]
+        )
+        to = running[better]
+        self.z[to], self.beta[to] = z[better], beta[better]
+        self.primal[to], self.dual[to] = primal[better], dual[better]
+        self.iterations[to], self.converged[to] = iteration, converged[better]
+
     def solutions(self) -> list[SVRSolution]:
         return [
             SVRSolution(
@@ -413,34 +430,21 @@ def _iterate(
     tol: float,
     max_iter: int,
 ) -> list[SVRSolution]:
-    """The Mehrotra iterations of :func:`solve_svr_batch`, on the problems still running."""
-    batch, (n, p) = len(q), A.shape
+    """The Mehrotra iterations of :func:`solve_svr_batch`; ``running`` indexes the problems
+    still iterating, the rows of ``x``."""
     x = _start(A, y, eps)
-    work = _Workspace(A, batch)
+    work = _Workspace(A, len(q))
     floor = 1e-14 * x.gap()
     scale = 1e-6 * float(np.abs(y).sum())
-    best = _Best(
-        np.zeros((batch, p)),
-        np.zeros((batch, n)),
-        np.full(batch, np.nan),
-        np.full(batch, np.nan),
-        np.zeros(batch, dtype=np.int64),
-        np.zeros(batch, dtype=bool),
-    )
-    running = np.arange(batch)
+    best = _Best.empty(len(q), *A.shape)
+    running = np.arange(len(q))
     for iteration in range(1, max_iter + 1):
         x = _mehrotra_step(work, y, q[running], eps[running], x)
         beta = feasible_dual(A, q[0], x.l1 - x.l2)
         primal = primal_objective(A, y, q[running], eps[running], x.z)
         dual = dual_objective(A, y, q[running], eps[running], beta)
         converged = primal - dual <= tol * np.maximum(primal, scale)
-        better = (best.iterations[running] == 0) | (
-            primal - dual < best.primal[running] - best.dual[running]
-        )
-        to = running[better]
-        best.z[to], best.beta[to] = x.z[better], beta[better]
-        best.primal[to], best.dual[to] = primal[better], dual[better]
-        best.iterations[to], best.converged[to] = iteration, converged[better]
+        best.update(running, iteration, x.z, beta, primal, dual, converged)
         going = ~(converged | (x.gap() < floor[running]))
         if not going.any():
             break
