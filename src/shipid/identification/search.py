@@ -143,20 +143,7 @@ def search_hyperparameters(
         for epsilon in epsilon_grid:
             check_settings(method, C, epsilon)
     points = [(float(C), float(eps)) for C in C_grid for eps in epsilon_grid]
-    folds = leave_one_group_out(problem.trial_index)
-    tasks = [
-        (method, points, X[train], y[train], X[test], y[test])
-        for X, y in ((problem.features[eq], problem.targets[eq]) for eq in EQUATIONS)
-        for train, test in folds
-    ]
-    scores = np.empty((len(tasks), len(points)))  # rows: (equation, held-out trial)
-    for done, (index, fold) in enumerate(
-        (executor or Executor(n_jobs)).run(fold_scores, tasks), start=1
-    ):
-        scores[index] = fold
-        if progress is not None:
-            progress(done, len(tasks))
-    by_fold = scores.reshape(len(EQUATIONS), len(folds), len(points))
+    by_fold = _fold_scores(method, problem, points, executor or Executor(n_jobs), progress)
     rows = [
         (eq, C, eps, float(by_fold[e, :, k].mean()), float(by_fold[e, :, k].std()))
         for e, eq in enumerate(EQUATIONS)
@@ -172,6 +159,29 @@ def search_hyperparameters(
         winner = table.loc[table[table["equation"] == eq]["score"].idxmin()]
         best[eq] = {"C": float(winner["C"]), "epsilon": float(winner["epsilon"])}
     return SearchResult(table, best)
+
+
+def _fold_scores(
+    method: str,
+    problem: RegressionProblem,
+    points: list[tuple[float, float]],
+    executor: Executor,
+    progress: Callable[[int, int], None] | None,
+) -> NDArray[np.float64]:
+    """:func:`fold_scores` of every (equation, held-out trial), one task each: shape
+    (equations, folds, points)."""
+    folds = leave_one_group_out(problem.trial_index)
+    tasks = [
+        (method, points, X[train], y[train], X[test], y[test])
+        for X, y in ((problem.features[eq], problem.targets[eq]) for eq in EQUATIONS)
+        for train, test in folds
+    ]
+    scores = np.empty((len(tasks), len(points)))
+    for done, (index, fold) in enumerate(executor.run(fold_scores, tasks), start=1):
+        scores[index] = fold
+        if progress is not None:
+            progress(done, len(tasks))
+    return scores.reshape(len(EQUATIONS), len(folds), len(points))
 
 
 def _equation_order(column: pd.Series) -> pd.Series:
