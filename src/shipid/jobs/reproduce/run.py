@@ -20,6 +20,7 @@ is written in full or not at all (see :func:`shipid.files.staged_directory`).
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -57,13 +58,14 @@ def identify_all(
     * faithful: the paper's pipeline, forward-difference accelerations (eq. 12) and exact
       linear eps-SVR with eps = 0, C = 1e8;
     * grid: forward differences, eps and C chosen by the paper's grid search, scored by
-      leave-one-manoeuvre-out validation;
+      leave-one-manoeuvre-out validation (in this process: the worker processes run the
+      noise study meanwhile, see :func:`reproduce`);
     * improved: :data:`IMPROVED_METHOD`.
     """
     progress("identifying: faithful (forward differences, C = 1e8, eps = 0)")
     faithful = Pipeline("euler", "svr", C=1e8, epsilon=0.0).fit(training, ship)
     progress("identifying: grid search over eps and C (leave one manoeuvre out)")
-    search = SearchSettings(C_grid=settings.grid_C, epsilon_grid=settings.grid_epsilon)
+    search = SearchSettings(C_grid=settings.grid_C, epsilon_grid=settings.grid_epsilon, n_jobs=1)
     grid = Pipeline("euler", "svr", search=search).fit(training, ship)
     progress(f"identifying: improved ({IMPROVED_METHOD}, output-error refinement)")
     improved = Pipeline.from_spec(IMPROVED_METHOD).fit(training, ship)
@@ -83,15 +85,17 @@ def noise_study(ship: Ship, settings: Settings, progress: Progress) -> StudyResu
     )
     progress(
         f"noise study: {len(settings.study_methods)} methods x {settings.study_seeds} seeds"
-        f" ({study_settings.n_jobs} workers)"
+        f" ({study_settings.n_jobs} workers, beside the identification)"
     )
-    return run_noise_study(
+    study = run_noise_study(
         settings.study_levels,
         settings.study_seeds,
         list(settings.study_methods),
         ship,
         study_settings,
     )
+    progress("noise study: done")
+    return study
 
 
 def _write_study(
@@ -154,9 +158,14 @@ def reproduce(
     progress: Progress = lambda message: None,
     settings: Settings = PAPER,
 ) -> Path:
-    """Regenerate the paper's section IV and our results into ``out`` (see the module doc)."""
+    """Regenerate the paper's section IV and our results into ``out`` (see the module doc).
+
+    The noise study runs on a background thread, its cells on the worker processes, while
+    this process identifies and validates: the two share no state, and the results are the
+    same as run one after the other.
+    """
     out = Path(out)
-    with staged_directory(out, force) as stage:
+    with staged_directory(out, force) as stage, ThreadPoolExecutor(1) as background:
         for sub in ("tables", "figures", "coefficients", "trials"):
             (stage / sub).mkdir()
         ship = load_ship("mariner")
@@ -166,6 +175,7 @@ def reproduce(
             ship, manoeuvres, duration=settings.training_duration, rate=settings.rate
         )
         assert isinstance(training, list)
+        study_run = background.submit(noise_study, ship, settings, progress)
         for trial in training:
             trial.write(stage / "trials" / f"{trial.name}.csv")
         results = identify_all(training, ship, settings, progress)
@@ -181,7 +191,7 @@ def reproduce(
             for n, v in shown.items()
         }
         on_unseen = {n: _validate_unseen(ship, v, settings) for n, v in shown.items()}
-        study = noise_study(ship, settings, progress)
+        study = study_run.result()
         noisy_example = _write_study(stage, study, settings) if study else None
         progress("writing tables and figures")
         tables = {t: comparison_table(t, ship, shown) for t in TABLES}
