@@ -16,7 +16,6 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from shipid.document import Document, fixed, markdown_table
-from shipid.executor import Executor
 from shipid.identification import IdentifiedCoefficients
 from shipid.identification.results import EQUATION_TITLES, TABLE_UNIT
 from shipid.imo import Assessment
@@ -24,7 +23,6 @@ from shipid.io.formats import UNITS
 from shipid.jobs.reproduce.settings import Settings
 from shipid.jobs.reproduce.tables import TABLES, published_error_consistent
 from shipid.manoeuvres import Manoeuvre
-from shipid.plotting import TrialFigure, save_trial_figures
 from shipid.ship import Ship
 from shipid.validation import Validation
 
@@ -189,24 +187,6 @@ def _unseen_rows(unseen: Mapping[str, list[Validation]]) -> pd.DataFrame:
     return pd.DataFrame(rows).fillna("")
 
 
-def _unseen_figures(
-    folder: Path, ship: Ship, unseen: Mapping[str, list[Validation]], settings: Settings
-) -> list[tuple[str, str]]:
-    figures, names = [], []
-    first = next(iter(unseen.values()))
-    for i, reference in enumerate(first):
-        trials = [reference.reference, *(runs[i].predicted for runs in unseen.values())]
-        words = manoeuvre_name(reference.name)
-        title = f"{ship.name}: {words} (not in the training set)"
-        stem = folder / f"generalisation_{reference.name}"
-        figures.append(
-            TrialFigure(trials, ["PMM (true)", *unseen], title, ship, stem, settings.figure_formats)
-        )
-        names.append(words)
-    paths = save_trial_figures(figures, Executor(settings.n_jobs))
-    return [(f"figures/{path.name}", words) for path, words in zip(paths, names, strict=True)]
-
-
 def _criterion_name(name: str) -> str:
     """``first_overshoot_10_10`` -> "first overshoot (10/10)"."""
     for code, words in (("_10_10", " (10/10)"), ("_20_20", " (20/20)")):
@@ -298,13 +278,15 @@ def write_report(
     summaries: Mapping[str, pd.DataFrame],
     training_figures: list[tuple[str, str]],
     unseen: Mapping[str, list[Validation]],
+    unseen_figures: list[tuple[str, str]],
     assessments: Mapping[str, list[Assessment]],
     study: StudyResult | None = None,
     noisy_example: IdentifiedCoefficients | None = None,
 ) -> None:
     """Write the tables, the generalisation figures, report.md and report.html into ``folder``.
 
-    ``training_figures`` holds (path, manoeuvre label) of the paper's Figs. 1-3 and the turn.
+    ``training_figures`` holds (path, manoeuvre label) of the paper's Figs. 1-3 and the turn,
+    ``unseen_figures`` (path, manoeuvre in words) of each manoeuvre of ``unseen``.
     ``study`` (the small noise study, its figure already in ``figures/noise_study.png``) and
     ``noisy_example`` (the improved method on one noisy copy) add a section when given.
     """
@@ -313,7 +295,7 @@ def write_report(
     _introduction(document, ship, settings, results, overall)
     _paper_tables(document, tables, summaries)
     _training(document, ship, training_figures)
-    _generalisation(document, folder, ship, settings, unseen)
+    _generalisation(document, settings, unseen, unseen_figures)
     document.heading("IMO criteria check (MSC.137(76)) of the Mariner")
     document.paragraph(
         "Standard manoeuvres from a straight approach at the nominal speed, simulated with "
@@ -426,10 +408,9 @@ def _listed(manoeuvres: Sequence[Manoeuvre]) -> str:
 
 def _generalisation(
     document: Document,
-    folder: Path,
-    ship: Ship,
     settings: Settings,
     unseen: Mapping[str, list[Validation]],
+    figures: list[tuple[str, str]],
 ) -> None:
     document.heading("Generalisation: manoeuvres the identification never saw")
     document.paragraph(
@@ -437,7 +418,6 @@ def _generalisation(
         f"{_listed(settings.unseen)}. Metric columns read PMM (true) → model."
     )
     document.table(_unseen_rows(unseen), "predictions of manoeuvres outside the training set")
-    figures = _unseen_figures(folder / "figures", ship, unseen, settings)
     for path, words in figures:
         document.figure(
             path, f"the {words}, not in the training set: PMM (true) against the identified models"

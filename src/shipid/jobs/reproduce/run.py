@@ -113,26 +113,62 @@ def _write_study(
     return example
 
 
+def _studied(
+    stage: Path, ship: Ship, settings: Settings, progress: Progress
+) -> tuple[StudyResult | None, IdentifiedCoefficients | None]:
+    """The small noise study with its files written (:func:`_write_study`), and its example."""
+    study = noise_study(ship, settings, progress)
+    return study, _write_study(stage, study, settings) if study else None
+
+
+Captioned = tuple[TrialFigure, str]
+"""A figure to draw, with the words the report's caption uses for it."""
+
+
 def _training_figures(
     folder: Path, ship: Ship, settings: Settings, compared: dict[str, list[Validation]]
-) -> list[tuple[str, str]]:
-    """fig1-3 (the zig-zags, as the paper) and fig4 (the turn): PMM against each pipeline."""
+) -> list[Captioned]:
+    """fig1-3 (the zig-zags, as the paper) and fig4 (the turn): PMM against each pipeline;
+    captioned by the manoeuvre's label."""
     zigzags = [m.label for m in settings.training if isinstance(m, ZigZag)]
     turns = [m.label for m in settings.training if isinstance(m, Turning)]
-    labels = zigzags + turns
     figures = []
-    for number, label in enumerate(labels, start=1):
+    for number, label in enumerate(zigzags + turns, start=1):
         runs = {
             name: next(v for v in results if v.name == label) for name, results in compared.items()
         }
         trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
         title = f"{ship.name}: the {manoeuvre_name(label)} (training set)"
         stem = folder / f"fig{number}"
-        figures.append(
-            TrialFigure(trials, ["PMM (true)", *runs], title, ship, stem, settings.figure_formats)
+        figure = TrialFigure(
+            trials, ["PMM (true)", *runs], title, ship, stem, settings.figure_formats
         )
-    paths = save_trial_figures(figures, Executor(settings.n_jobs))
-    return [(f"figures/{path.name}", label) for path, label in zip(paths, labels, strict=True)]
+        figures.append((figure, label))
+    return figures
+
+
+def _unseen_figures(
+    folder: Path, ship: Ship, unseen: dict[str, list[Validation]], settings: Settings
+) -> list[Captioned]:
+    """One figure per manoeuvre never trained on: PMM against each pipeline; captioned by the
+    manoeuvre in words."""
+    figures = []
+    for i, reference in enumerate(next(iter(unseen.values()))):
+        trials = [reference.reference, *(runs[i].predicted for runs in unseen.values())]
+        words = manoeuvre_name(reference.name)
+        title = f"{ship.name}: {words} (not in the training set)"
+        stem = folder / f"generalisation_{reference.name}"
+        figure = TrialFigure(
+            trials, ["PMM (true)", *unseen], title, ship, stem, settings.figure_formats
+        )
+        figures.append((figure, words))
+    return figures
+
+
+def _saved(figures: list[Captioned], executor: Executor) -> list[tuple[str, str]]:
+    """Draw and save the figures on ``executor``: (path relative to the report, caption)."""
+    paths = save_trial_figures([figure for figure, _ in figures], executor)
+    return [(f"figures/{p.name}", words) for p, (_, words) in zip(paths, figures, strict=True)]
 
 
 def _validate_unseen(
@@ -161,8 +197,8 @@ def reproduce(
     """Regenerate the paper's section IV and our results into ``out`` (see the module doc).
 
     The noise study runs on a background thread, its cells on the worker processes, while
-    this process identifies and validates: the two share no state, and the results are the
-    same as run one after the other.
+    this process identifies, validates and draws the trial figures: the two share no state,
+    and the results are the same as run one after the other.
     """
     out = Path(out)
     with staged_directory(out, force) as stage, ThreadPoolExecutor(1) as background:
@@ -175,7 +211,7 @@ def reproduce(
             ship, manoeuvres, duration=settings.training_duration, rate=settings.rate
         )
         assert isinstance(training, list)
-        study_run = background.submit(noise_study, ship, settings, progress)
+        study_run = background.submit(_studied, stage, ship, settings, progress)
         for trial in training:
             trial.write(stage / "trials" / f"{trial.name}.csv")
         results = identify_all(training, ship, settings, progress)
@@ -191,9 +227,14 @@ def reproduce(
             for n, v in shown.items()
         }
         on_unseen = {n: _validate_unseen(ship, v, settings) for n, v in shown.items()}
-        study = study_run.result()
-        noisy_example = _write_study(stage, study, settings) if study else None
-        progress("writing tables and figures")
+        progress("drawing the figures")
+        figures = _training_figures(stage / "figures", ship, settings, on_training)
+        unseen_figures = _unseen_figures(stage / "figures", ship, on_unseen, settings)
+        # in this process while the study still occupies the workers, else on the workers
+        drawer = Executor(settings.n_jobs) if study_run.done() else Executor(1)
+        saved = _saved(figures + unseen_figures, drawer)
+        study, noisy_example = study_run.result()
+        progress("writing tables and the report")
         tables = {t: comparison_table(t, ship, shown) for t in TABLES}
         summaries = {t: summary(tables[t], list(shown)) for t in TABLES}
         document = Document("shipid: the seed paper's section IV reproduced, and beyond")
@@ -205,8 +246,9 @@ def reproduce(
             results=results,
             tables=tables,
             summaries=summaries,
-            training_figures=_training_figures(stage / "figures", ship, settings, on_training),
+            training_figures=saved[: len(figures)],
             unseen=on_unseen,
+            unseen_figures=saved[len(figures) :],
             assessments={"PMM (true)": assess(ship), "improved": assess(ship, vectors["improved"])},
             study=study,
             noisy_example=noisy_example,
