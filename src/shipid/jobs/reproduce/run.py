@@ -137,13 +137,8 @@ def _training_figures(
         runs = {
             name: next(v for v in results if v.name == label) for name, results in compared.items()
         }
-        trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
         title = f"{ship.name}: the {manoeuvre_name(label)} (training set)"
-        stem = folder / f"fig{number}"
-        figure = TrialFigure(
-            trials, ["PMM (true)", *runs], title, ship, stem, settings.figure_formats
-        )
-        figures.append((figure, label))
+        figures.append((_against_pmm(runs, title, ship, folder / f"fig{number}", settings), label))
     return figures
 
 
@@ -154,15 +149,20 @@ def _unseen_figures(
     manoeuvre in words."""
     figures = []
     for i, reference in enumerate(next(iter(unseen.values()))):
-        trials = [reference.reference, *(runs[i].predicted for runs in unseen.values())]
+        runs = {name: results[i] for name, results in unseen.items()}
         words = manoeuvre_name(reference.name)
         title = f"{ship.name}: {words} (not in the training set)"
         stem = folder / f"generalisation_{reference.name}"
-        figure = TrialFigure(
-            trials, ["PMM (true)", *unseen], title, ship, stem, settings.figure_formats
-        )
-        figures.append((figure, words))
+        figures.append((_against_pmm(runs, title, ship, stem, settings), words))
     return figures
+
+
+def _against_pmm(
+    runs: dict[str, Validation], title: str, ship: Ship, stem: Path, settings: Settings
+) -> TrialFigure:
+    """The true (PMM) trial of one manoeuvre and each pipeline's prediction of it."""
+    trials = [next(iter(runs.values())).reference, *(v.predicted for v in runs.values())]
+    return TrialFigure(trials, ["PMM (true)", *runs], title, ship, stem, settings.figure_formats)
 
 
 def _saved(figures: list[Captioned], executor: Executor) -> list[tuple[str, str]]:
