@@ -138,9 +138,15 @@ def trial_figure(
     )
     compare = len(trials) > 1
     rows = 4 if compare else 2
-    fig = plt.figure(figsize=(12, 8.5 if compare else 5.5), layout="constrained")
+    height = 8.5 if compare else 5.5
+    fig = plt.figure(figsize=(12, height))
     to_scale = _to_scale(trials)
-    grid = fig.add_gridspec(rows, 2, width_ratios=(1.2, 1) if to_scale else (1, 1.25))
+    grid = fig.add_gridspec(
+        rows,
+        2,
+        width_ratios=(1.2, 1) if to_scale else (1, 1.25),
+        **_margins(height, bool(title)),
+    )
     track_ax = fig.add_subplot(grid[:, 0])
     time_axes = [fig.add_subplot(grid[0, 1])]
     time_axes += [fig.add_subplot(grid[i, 1], sharex=time_axes[0]) for i in range(1, rows)]
@@ -166,6 +172,21 @@ def trial_figure(
     if title:
         fig.suptitle(title)
     return fig
+
+
+def _margins(height: float, titled: bool) -> dict[str, float]:
+    """Fixed subplot margins (figure fractions) for a figure ``height`` inches tall: room for
+    the axis labels, the panel titles and the suptitle.  Fixed rather than matplotlib's
+    constrained layout, which measured a third of the time to draw a figure."""
+    inch = 1.0 / height
+    return {
+        "left": 0.075,
+        "right": 0.985,
+        "bottom": 0.6 * inch,
+        "top": 1 - (0.75 if titled else 0.4) * inch,
+        "wspace": 0.22,
+        "hspace": 0.55 if height > 6 else 0.45,
+    }
 
 
 def _difference_panels(
