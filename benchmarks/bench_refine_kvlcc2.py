@@ -5,7 +5,10 @@ Savitzky-Golay accelerations, each trial about its own approach speed), then ref
 estimate by output error with the maximum-likelihood noise covariance on the training trials
 (at their own rate, or resampled to ``--rate`` Hz), every trial about its own approach speed,
 with the given segment, RK4 step, evaluations, ML reweightings and budget; ``--fit-only`` runs
-the fit on all trials alone, without the leave-one-trial-out check.  Printed: the time, the
+the fit on all trials alone, without the leave-one-trial-out check; ``--trials`` keeps the
+training trials whose names contain one of the given comma-separated parts; ``--free YN``
+refines only the sway and yaw coefficients (the surge ones keep the regression's values, up
+to one common factor).  Printed: the time, the
 refinement's message, and for each MARIN trial not trained on the prediction errors of the
 regression and of the refined estimate (zig-zag overshoots in deg; turn advance, transfer,
 tactical diameter in %, speed loss in percentage points).
@@ -19,6 +22,8 @@ import argparse
 import time
 from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
 
 from shipid.identification import (
     IdentifiedCoefficients,
@@ -52,6 +57,18 @@ def errors(comparison: MeasuredComparison) -> str:
     return ", ".join(shown)
 
 
+def free_basis(start: IdentifiedCoefficients, free: str) -> np.ndarray | None:
+    """Coefficients ``basis @ z`` with those of the equations in ``free`` free and the others
+    at ``start``'s values times one common factor; None when every equation is free."""
+    names = list(start.values)
+    fixed = [name[0] not in free for name in names]
+    if not any(fixed):
+        return None
+    columns = [np.where(fixed, start.vector(), 0.0)]
+    columns += [np.eye(len(names))[:, i] for i, held in enumerate(fixed) if not held]
+    return np.column_stack(columns)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=Path("../shared/data/kvlcc2"))
@@ -65,12 +82,20 @@ def main() -> None:
     parser.add_argument(
         "--fit-only", action="store_true", help="one fit on all trials, no leave-one-out check"
     )
+    parser.add_argument("--trials", default="", help="name parts of the trials to train on")
+    parser.add_argument("--free", default="XYN", help="equations whose coefficients are refined")
     args = parser.parse_args()
     case = load_case("kvlcc2")
     began = time.perf_counter()
     result = run_case(case, args.data)
     print(f"case (import, regression, predictions): {time.perf_counter() - began:.1f} s")
-    training = [t for name in case.train for t in result.trials[name]]
+    parts = [part for part in args.trials.split(",") if part]
+    training = [
+        t
+        for name in case.train
+        for t in result.trials[name]
+        if not parts or any(part in t.name for part in parts)
+    ]
     by_name = {t.name: t for t in training}
 
     def regress(used: list[Trial]) -> IdentifiedCoefficients:
@@ -89,6 +114,7 @@ def main() -> None:
         ml_iterations=args.ml_iterations,
     )
     resampled = [t.resample(args.rate) for t in training] if args.rate else training
+    basis = free_basis(result.identified, args.free)
     began = time.perf_counter()
 
     def progress(done: int, total: int) -> None:
@@ -96,7 +122,7 @@ def main() -> None:
 
     if args.fit_only:
         problem = OutputErrorProblem(resampled, case.ship, settings)
-        fit = fit_output_error(result.identified.vector(), problem, deadline=None)
+        fit = fit_output_error(result.identified.vector(), problem, basis=basis)
         print(f"fit on {len(resampled)} trials: {time.perf_counter() - began:.1f} s; "
               f"{fit.status}, {fit.n_fits} fits, {fit.n_evaluations} evaluations")  # fmt: skip
     else:
@@ -105,6 +131,7 @@ def main() -> None:
             resampled,
             case.ship,
             regress=regress,
+            basis=basis,
             settings=settings,
             progress=progress,
         )
