@@ -241,12 +241,16 @@ def _computed_cells(
     todo: Sequence[int],
     settings: StudySettings,
 ) -> Iterator[tuple[int, Cell]]:
-    """(grid index, cell) of the ``todo`` cells, as each finishes on ``executor``."""
+    """(grid index, cell) of the ``todo`` cells, as each finishes on ``executor``.
+
+    The refining cells, several times slower than the others, are sent first, so that none of
+    them starts last and leaves the other workers idle (longest first)."""
     if not todo:
         return
+    order = sorted(todo, key=lambda i: grid[i][2].refine is None)
     shared = _shared_inputs(ship, settings)
-    for j, cell in executor.run(_run_cell, [grid[i] for i in todo], shared):
-        yield todo[j], cell
+    for j, cell in executor.run(_run_cell, [grid[i] for i in order], shared):
+        yield order[j], cell
 
 
 def _stored_cells(folder: Path | None, keys: Sequence[str]) -> dict[int, Cell]:
