@@ -39,6 +39,8 @@ def _zigzag():
         (_zigzag, {"r": lambda r: 5 * r}, "columns 'psi' and 'r' disagree"),
         (_zigzag, {"delta": np.degrees}, "column 'delta' reaches"),
         (_zigzag, {"delta_c": np.degrees}, "column 'delta_c' reaches"),
+        (_zigzag, {"delta_c": np.zeros_like}, "the command does not describe this rudder"),
+        (_zigzag, {"delta_c": np.negative}, "the command does not describe this rudder"),
     ],
 )
 def test_unit_mistakes_are_refused_by_every_reader(tmp_path, trial, columns, message):

@@ -14,6 +14,12 @@ Criteria (they hold for any ship, model to full scale):
 * **Rudder.**  |delta| and |delta_c| stay below pi/2 (no rudder turns beyond 90 deg) when the
   ship is unknown, and below max(45 deg, the ship's limit + 5 deg) when it is known; beyond
   2 pi the column is certainly in degrees.
+* **Rudder against its command.**  The rudder follows its command through the steering gear
+  and lags it only while it moves: where the rudder is steady (turning slower than
+  :data:`STEADY_RUDDER_RATE`, 0.5 deg/s), it must be within :data:`COMMAND_GAP` (2 deg) of
+  ``delta_c``.  When it is not on more than half of at least :data:`MIN_STEADY` such samples,
+  the command does not describe this rudder (an empty or zeroed command channel, or one of
+  the other sign).
 * **Velocity frame.**  u, v are body-fixed: rotated by psi and integrated they must follow the
   track x, y.  When integrated as they are (earth-fixed) they reproduce it :data:`MUCH_BETTER`
   times better and the body-fixed reading misses by more than :data:`MATTERS` of the track
@@ -49,6 +55,13 @@ SHIP_RUDDER_FLOOR = math.radians(45)
 """rad: the rudder bound with a ship is max(this, its limit + :data:`SHIP_RUDDER_MARGIN`)."""
 SHIP_RUDDER_MARGIN = math.radians(5)
 
+STEADY_RUDDER_RATE = math.radians(0.5)
+"""rad/s: a rudder turning slower than this is steady, no longer lagging its command ..."""
+COMMAND_GAP = math.radians(2)
+"""... and must then be within this of it (rad)."""
+MIN_STEADY = 10
+"""Steady samples needed to judge the command."""
+
 MUCH_BETTER = 3.0
 """The other velocity frame fits the track this many times better ..."""
 MATTERS = 0.01
@@ -83,6 +96,7 @@ def check_angle_channels(
         Naming the column and the evidence, e.g. "column 'psi' looks like degrees".
     """
     _check_rudder(data, source, rudder_limit)
+    _check_rudder_follows_command(data, source)
     _check_heading(data, source)
     _check_velocity_frame(data, source)
     if length is not None:
@@ -104,6 +118,25 @@ def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | 
                 f"deg), beyond {bound * _DEG:.3g} deg ({why}): {verdict}, but trials carry "
                 "radians"
             )
+
+
+def _check_rudder_follows_command(data: NDArray[np.float64], source: str) -> None:
+    if len(data) < 2:
+        return
+    steady = np.abs(np.gradient(data[:, _DELTA], data[:, _T])) < STEADY_RUDDER_RATE
+    if steady.sum() < MIN_STEADY:
+        return
+    gap = np.abs(data[steady, _DELTA] - data[steady, _DELTA_C])
+    share = float(np.mean(gap > COMMAND_GAP))
+    if share > 0.5:
+        raise InputError(
+            f"{source}: column 'delta' is more than {math.degrees(COMMAND_GAP):g} deg from "
+            f"'delta_c' on {100 * share:.0f} % of the samples where the rudder is steady "
+            f"(median {math.degrees(float(np.median(gap))):.3g} deg): the command does not "
+            "describe this rudder (an empty or zeroed command channel, or one of the other sign?); "
+            "give the measured command, or import without delta_c to have it reconstructed "
+            "from the rudder (shipid import)"
+        )
 
 
 def frame_track_errors(
