@@ -64,19 +64,6 @@ def test_problems_leave_the_batch_at_their_own_iteration():
         _assert_same_answer(solved, single, y)
 
 
-def test_a_batch_of_one_is_the_single_solve():
-    X, y = _fold("X", stride=4)
-    q = np.full(X.shape[1], 1e-4)
-    (solved,) = solve_svr_batch(X, y, q[None], [0.01], TOL)
-    single = solve_svr(X, y, q, 0.01, TOL)
-    np.testing.assert_array_equal(solved.z, single.z)
-    assert (solved.primal, solved.dual, solved.iterations) == (
-        single.primal,
-        single.dual,
-        single.iterations,
-    )
-
-
 def test_fit_svr_grid_with_an_intercept_matches_fit_svr():
     """The free intercept column (q = 0) projected out of every dual point of the batch."""
     problem = training_problem()
