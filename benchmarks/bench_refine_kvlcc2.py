@@ -85,6 +85,8 @@ def main() -> None:
     parser.add_argument("--trials", default="", help="name parts of the trials to train on")
     parser.add_argument("--free", default="XYN", help="equations whose coefficients are refined")
     args = parser.parse_args()
+    if not args.free or set(args.free) - set("XYN"):
+        parser.error(f"--free takes letters of X, Y and N, got {args.free!r}")
     case = load_case("kvlcc2")
     began = time.perf_counter()
     result = run_case(case, args.data)
