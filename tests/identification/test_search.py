@@ -5,8 +5,8 @@ import pytest
 
 from shipid.errors import InputError
 from shipid.identification import build_problem, search_hyperparameters
-from shipid.identification.fit import fit_equation, make_estimator
-from shipid.identification.search import fit_grid, fold_scores, leave_one_group_out
+from shipid.identification.fit import fit_equation, fit_equation_grid, make_estimator
+from shipid.identification.search import fold_scores, leave_one_group_out
 from shipid.terms import EQUATIONS
 from support import mariner, short_problem, short_trials, training_problem, training_trials
 
@@ -70,7 +70,7 @@ def test_grid_fits_are_the_single_fits():
     problem = short_problem()
     X, y = problem.features["Y"], problem.targets["Y"]
     points = [(C, eps) for C in C_GRID for eps in EPS_GRID]
-    for (C, eps), fitted in zip(points, fit_grid("svr", X, y, points), strict=True):
+    for (C, eps), fitted in zip(points, fit_equation_grid("svr", X, y, points), strict=True):
         single = fit_equation("svr", X, y, C, eps)
         scale = np.sqrt(np.mean(X * X, axis=0))
         np.testing.assert_allclose(

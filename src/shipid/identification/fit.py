@@ -23,6 +23,7 @@ from shipid.identification.linear import (
     fit_least_absolute_deviation,
     fit_least_squares,
     fit_svr,
+    fit_svr_grid,
 )
 from shipid.identification.regression import RegressionProblem
 from shipid.identification.remedies import Remedy, parse_remedy
@@ -108,6 +109,22 @@ def fit_equation(
         return direct(X, y, C, epsilon)
     estimator = make_estimator(method, C, epsilon).fit(X, y)
     return LinearFit(estimator.coef_, estimator.intercept_, estimator.fit_info_)
+
+
+def fit_equation_grid(
+    method: str,
+    X: NDArray[np.float64],
+    y: NDArray[np.float64],
+    points: Sequence[tuple[float, float]],
+) -> list[LinearFit]:
+    """:func:`fit_equation` at every ``(C, epsilon)`` of ``points``, in order; for ``svr`` (no
+    intercept, as :data:`_DIRECT` fits it) the points are solved together by
+    :func:`~shipid.identification.linear.fit_svr_grid`."""
+    if method == "svr":
+        for C, epsilon in points:
+            check_settings(method, C, epsilon)
+        return fit_svr_grid(X, y, points, fit_intercept=False)
+    return [fit_equation(method, X, y, C, epsilon) for C, epsilon in points]
 
 
 def fit_problem(

@@ -7,7 +7,7 @@ The score is the held-out *target* prediction error, the root mean square of
 ``y - X w`` over the held-out rows divided by the root mean square of its targets (so that
 manoeuvres of different severity weigh alike), averaged over the held-out trials; lower is
 better.  One task per (equation, held-out trial) fits every grid point
-(:func:`fit_grid`: for ``svr`` the whole grid is one batch of
+(:func:`~shipid.identification.fit.fit_equation_grid`: for ``svr`` the whole grid is one batch of
 :func:`~shipid.identification.svr_solver.solve_svr_batch`); the tasks run through a
 :class:`~shipid.executor.Executor` (by default ``n_jobs`` local processes).
 """
@@ -23,8 +23,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.executor import Executor
-from shipid.identification.fit import SVR_METHODS, check_settings, fit_equation
-from shipid.identification.linear import LinearFit, fit_svr_grid
+from shipid.identification.fit import SVR_METHODS, check_settings, fit_equation_grid
 from shipid.identification.regression import RegressionProblem
 from shipid.terms import EQUATIONS
 
@@ -75,20 +74,6 @@ def leave_one_group_out(
     ]
 
 
-def fit_grid(
-    method: str,
-    X: NDArray[np.float64],
-    y: NDArray[np.float64],
-    points: Sequence[tuple[float, float]],
-) -> list[LinearFit]:
-    """:func:`~shipid.identification.fit.fit_equation` at every ``(C, epsilon)`` of ``points``;
-    for ``svr`` (no intercept, as :func:`~shipid.identification.fit.fit_equation` fits it) the
-    points are solved together by :func:`~shipid.identification.linear.fit_svr_grid`."""
-    if method == "svr":
-        return fit_svr_grid(X, y, points, fit_intercept=False)
-    return [fit_equation(method, X, y, C, epsilon) for C, epsilon in points]
-
-
 def fold_scores(
     method: str,
     points: Sequence[tuple[float, float]],
@@ -99,7 +84,7 @@ def fold_scores(
 ) -> NDArray[np.float64]:
     """The normalised held-out RMS target error of the fit on ``(X_train, y_train)`` at each
     ``(C, epsilon)`` of ``points``, scored on ``(X_test, y_test)``: shape (len(points),)."""
-    fits = fit_grid(method, X_train, y_train, points)
+    fits = fit_equation_grid(method, X_train, y_train, points)
     normal = np.mean(y_test**2)
     return np.array([np.sqrt(np.mean((y_test - f.predict(X_test)) ** 2) / normal) for f in fits])
 
