@@ -8,9 +8,11 @@ import pytest
 
 from shipid.errors import InputError
 from shipid.identification import build_problem
+from shipid.manoeuvres import RudderSequence, ZigZag
 from shipid.metrics import trial_metrics
 from shipid.noise import parse_noise
 from shipid.plausibility import check_angle_channels
+from shipid.simulate import simulate
 from shipid.trial import COLUMNS, Trial
 from support import mariner, training_trials
 
@@ -105,3 +107,54 @@ def test_earth_fixed_velocities_in_a_trial_are_refused():
     earth[:, u], earth[:, v] = trial.u * cos - trial.v * sin, trial.u * sin + trial.v * cos
     with pytest.raises(InputError, match=r"zz\.csv: columns 'u', 'v' look earth-fixed"):
         check_angle_channels(earth, "zz.csv")
+
+
+def _checked_with_the_ship(data, sign=None):
+    ship = mariner()
+    sign = ship.starboard_rudder_sign() if sign is None else sign
+    check_angle_channels(data, "trial", ship.L, ship.rudder.max_angle, starboard_sign=sign)
+
+
+@pytest.mark.parametrize("index", range(4))
+def test_a_ship_turning_away_from_its_rudder_is_refused(index):
+    trial = training_trials()[index]  # the turn and the three zig-zags
+    _checked_with_the_ship(trial.data)
+    with pytest.raises(InputError, match=r"turns away from its rudder: after (\d) of \1 "):
+        _checked_with_the_ship(trial.data, sign=-mariner().starboard_rudder_sign())
+    flipped = _with(trial, delta=np.negative, delta_c=np.negative)  # a reversed rudder sign
+    with pytest.raises(InputError, match="the rudder's sign is reversed"):
+        _checked_with_the_ship(flipped)
+    z_up = _with(trial, y=np.negative, v=np.negative, psi=np.negative, r=np.negative)
+    with pytest.raises(InputError, match="or the axes are z-up"):
+        _checked_with_the_ship(z_up)
+
+
+def test_noisy_and_small_orders_are_judged_fairly():
+    ship = mariner()
+    for trial in training_trials():
+        noisy = parse_noise("sensor+drift").apply(trial, seed=5)
+        _checked_with_the_ship(noisy.data)
+    tiny = simulate(ship, ZigZag(math.radians(1), math.radians(1)), duration=200, rate=2)
+    flipped = _with(tiny, delta=np.negative, delta_c=np.negative)
+    _checked_with_the_ship(flipped)  # 2 deg reversals are below MIN_ORDER: not judged
+
+
+@pytest.mark.parametrize("index", range(4))
+def test_a_turn_or_swing_without_any_rudder_is_refused(index):
+    zeroed = _with(training_trials()[index], delta=np.zeros_like, delta_c=np.zeros_like)
+    check_angle_channels(zeroed, "trial")  # without the ship's length there is no r'
+    with pytest.raises(InputError, match=r"column 'delta' never moves .* (turns at|swings)"):
+        check_angle_channels(zeroed, "trial", mariner().L)
+
+
+def test_a_straight_run_without_rudder_passes():
+    still = RudderSequence(np.array([0.0, 1.0]), np.zeros(2), name="straight")
+    run = simulate(mariner(), still, duration=200, rate=2)
+    noisy = parse_noise("sensor+drift").apply(run, seed=2)
+    _checked_with_the_ship(noisy.data)
+
+
+def test_identification_refuses_a_trial_with_the_rudder_reversed():
+    flipped = Trial(_with(_zigzag(), delta=np.negative, delta_c=np.negative), name="zz")
+    with pytest.raises(InputError, match="zz: the ship turns away from its rudder"):
+        build_problem([*training_trials()[:1], flipped], mariner())

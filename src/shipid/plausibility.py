@@ -24,6 +24,15 @@ Criteria (they hold for any ship, model to full scale):
   track x, y.  When integrated as they are (earth-fixed) they reproduce it :data:`MUCH_BETTER`
   times better and the body-fixed reading misses by more than :data:`MATTERS` of the track
   length, the columns hold earth-fixed velocities.
+* **Turn against rudder.**  With the ship length and its starboard rudder sign known, every
+  rudder order of at least :data:`MIN_ORDER` (4 deg) must change the yaw rate towards its
+  side: the rate one ship-length time L/U after the rudder has (nearly) reached the new
+  order, compared with the rate just before the order (the rudder's moment acts at once, so
+  this holds for course-unstable ships too).  When more orders turn the ship the other way
+  than its own, the rudder's sign or the axes are reversed.  A trial whose rudder never moves
+  (less than :data:`STILL_RUDDER`) while the ship turns at r' above :data:`RUDDERLESS_R_PRIME`
+  or its yaw rate swings to both sides has lost its rudder channel: a ship does that only
+  with its rudder.
 * **Yaw rate.**  With the ship length known, the nondimensional rate r' = |r| L / U stays
   below :data:`MAX_R_PRIME` (3: a turning radius of L/3; ships turn with radii above L/2), U
   floored at a tenth of the trial's median speed.
@@ -62,6 +71,18 @@ COMMAND_GAP = math.radians(2)
 MIN_STEADY = 10
 """Steady samples needed to judge the command."""
 
+MIN_ORDER = math.radians(4)
+"""rad: a command step judged by the turn-against-rudder check."""
+REACHED = 0.2
+"""The rudder has reached an order when within this share of the step from it."""
+STILL_RUDDER = math.radians(0.5)
+"""rad: a rudder whose range stays below this never moved ..."""
+RUDDERLESS_R_PRIME = 0.3
+"""... and the ship cannot turn at this r' (a radius of 3.3 L) without it, ..."""
+RUDDERLESS_SWING = 0.05
+"""... nor swing to both sides beyond this r' (2nd and 98th percentiles): a hull has no yaw
+restoring moment, so a yaw rate reverses only under rudder."""
+
 MUCH_BETTER = 3.0
 """The other velocity frame fits the track this many times better ..."""
 MATTERS = 0.01
@@ -76,6 +97,7 @@ def check_angle_channels(
     source: str,
     length: float | None = None,
     rudder_limit: float | None = None,
+    starboard_sign: float | None = None,
 ) -> None:
     """Refuse trial data (shape (n, 10), the trial columns) whose angles are implausible.
 
@@ -89,6 +111,9 @@ def check_angle_channels(
         Ship length L, m: enables the r' check.
     rudder_limit : float, optional
         The ship's rudder limit, rad: tightens the rudder bound (see the module docstring).
+    starboard_sign : float, optional
+        The sign (+1 or -1) of the rudder angle that turns the ship to starboard: with
+        ``length``, enables the turn-against-rudder check.
 
     Raises
     ------
@@ -101,6 +126,9 @@ def check_angle_channels(
     _check_velocity_frame(data, source)
     if length is not None:
         _check_yaw_rate(data, source, length)
+        _check_rudderless_turn(data, source, length)
+        if starboard_sign is not None:
+            _check_turn_follows_rudder(data, source, length, starboard_sign)
 
 
 def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | None) -> None:
@@ -137,6 +165,76 @@ def _check_rudder_follows_command(data: NDArray[np.float64], source: str) -> Non
             "give the measured command, or import without delta_c to have it reconstructed "
             "from the rudder (shipid import)"
         )
+
+
+def _check_rudderless_turn(data: NDArray[np.float64], source: str, length: float) -> None:
+    speed = float(np.median(np.abs(data[:, _U])))
+    span = float(np.ptp(data[:, _DELTA]))
+    if speed <= 0 or span >= STILL_RUDDER:
+        return
+    low, high = np.percentile(data[:, _R] * length / speed, [2, 98])
+    turns = max(-low, high) > RUDDERLESS_R_PRIME
+    swings = min(-low, high) > RUDDERLESS_SWING
+    if turns or swings:
+        motion = f"turns at r' = {max(-low, high):.2g}" if turns else "swings to both sides"
+        raise InputError(
+            f"{source}: column 'delta' never moves (range {math.degrees(span):.2g} deg) while "
+            f"the ship {motion} (r' from {low:.2g} to {high:.2g}): a ship does that only with "
+            "its rudder; is the rudder channel empty or zeroed?"
+        )
+
+
+def _check_turn_follows_rudder(
+    data: NDArray[np.float64], source: str, length: float, starboard_sign: float
+) -> None:
+    speed = float(np.median(np.abs(data[:, _U])))
+    if speed <= 0:
+        return
+    judged = [
+        starboard_sign * order * change
+        for order, change in (_yaw_change(data, *o, length / speed) for o in _orders(data))
+        if change is not None
+    ]
+    wrong = sum(1 for product in judged if product < 0)
+    side = "positive" if starboard_sign > 0 else "negative"
+    if judged and wrong > len(judged) - wrong:
+        raise InputError(
+            f"{source}: the ship turns away from its rudder: after {wrong} of {len(judged)} "
+            "rudder orders the yaw rate changes towards the side opposite the order (with the "
+            f"ship's starboard_sign {starboard_sign:+g}, a {side} delta orders starboard); "
+            "the rudder's sign is reversed ([rudder] sign of the format, or the trial's delta "
+            "and delta_c), or "
+            "the axes are z-up (y, psi and r positive to port)"
+        )
+
+
+def _orders(data: NDArray[np.float64]) -> list[tuple[int, int, float]]:
+    """(first sample of each order of at least :data:`MIN_ORDER`, first sample of the next
+    order or the end, the step, rad).  A record that starts on its first order, the rudder
+    still away from it (a simulated manoeuvre), has that order at sample 0."""
+    command, delta = data[:, _DELTA_C], data[:, _DELTA]
+    starts = np.flatnonzero(np.abs(np.diff(command)) >= MIN_ORDER) + 1
+    steps = list(np.diff(command)[starts - 1])
+    if abs(command[0] - delta[0]) >= MIN_ORDER:
+        starts, steps = np.concatenate([[0], starts]), [command[0] - delta[0], *steps]
+    ends = [*starts[1:], len(command)][: len(starts)]
+    return [(int(i), int(j), float(d)) for i, j, d in zip(starts, ends, steps, strict=True)]
+
+
+def _yaw_change(
+    data: NDArray[np.float64], start: int, end: int, step: float, ship_time: float
+) -> tuple[float, float | None]:
+    """``step`` and the yaw rate change (rad/s) from just before sample ``start`` to
+    ``ship_time`` (L/U, s) after the rudder reached the new order; None when the next order
+    (sample ``end``) comes first."""
+    t, r, delta, command = data[:, _T], data[:, _R], data[:, _DELTA], data[:, _DELTA_C]
+    near = np.flatnonzero(np.abs(delta[start:end] - command[start]) <= REACHED * abs(step))
+    if not near.size:
+        return step, None
+    after = int(np.searchsorted(t, t[start + near[0]] + ship_time))
+    if after >= end:
+        return step, None
+    return step, float(r[after] - r[max(start - 1, 0)])
 
 
 def frame_track_errors(

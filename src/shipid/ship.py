@@ -230,17 +230,22 @@ class Ship:
 
         The ship file's ``[rudder] starboard_sign`` if it gives one; otherwise, as a rudder
         angle delta gives a yaw moment Nd * delta, ``sign(Nd)``: for the Mariner (Nd < 0) a
-        starboard turn is delta < 0.
+        starboard turn is delta < 0.  :class:`InputError` when neither is known.
         """
-        if self.starboard_sign is not None:
-            return self.starboard_sign
-        nd = self.coefficients.get("Nd", 0.0)
-        if nd == 0:
+        sign = self.known_starboard_rudder_sign()
+        if sign is None:
             raise InputError(
                 f"ship {self.name!r}: the starboard rudder sign is unknown "
                 "(no [rudder] starboard_sign and no nonzero coefficient Nd)"
             )
-        return math.copysign(1.0, nd)
+        return sign
+
+    def known_starboard_rudder_sign(self) -> float | None:
+        """:meth:`starboard_rudder_sign`, or None when the ship file does not tell it."""
+        if self.starboard_sign is not None:
+            return self.starboard_sign
+        nd = self.coefficients.get("Nd", 0.0)
+        return math.copysign(1.0, nd) if nd != 0 else None
 
 
 BUILTIN_SHIPS: tuple[str, ...] = ("mariner", "kvlcc2")

@@ -342,7 +342,13 @@ def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None
             f"{label}: column 't' is not uniformly sampled (step {steps[row - 1]:.9g} s at row "
             f"{row}, median {median:.9g} s); resample the trial first"
         )
-    check_angle_channels(trial.data, label, length=ship.L, rudder_limit=ship.rudder.max_angle)
+    check_angle_channels(
+        trial.data,
+        label,
+        length=ship.L,
+        rudder_limit=ship.rudder.max_angle,
+        starboard_sign=ship.known_starboard_rudder_sign(),
+    )
 
 
 def _mass_matrix(ship: Ship) -> NDArray[np.float64]:
