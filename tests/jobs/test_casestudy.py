@@ -92,9 +92,21 @@ def test_exact_structure_and_clean_data_predict_what_was_not_trained_on(result):
     assert all(check.passed for check in result.checks)
 
 
+def test_the_training_trials_are_re_simulated(result):
+    assert [c.name for c in result.fits] == [t.name for t in result.training]
+    for fit in result.fits:
+        assert fit.kind == "zigzag" and fit.problem is None
+        assert abs(fit.errors["first_overshoot_deg"]) < 0.1
+        assert abs(fit.errors["second_overshoot_deg"]) < 0.1
+
+
 def test_the_report_folder_holds_everything(result, tmp_path):
     folder = write_case(result, tmp_path / "out")
-    assert (folder / "report.html").read_text().count("data:image/png;base64") == 2
+    assert (folder / "report.html").read_text().count("data:image/png;base64") == 2 + 4
+    assert len(list((folder / "figures" / "training").glob("*.png"))) == 4
+    assert "3. The training trials re-simulated" in (folder / "report.md").read_text()
+    fits = (folder / "tables" / "fits.csv").read_text()
+    assert fits.count("second_overshoot_deg") == 4
     assert (folder / "coefficients" / "identified.json").is_file()
     assert len(list((folder / "trials" / "train").glob("*.csv"))) == 4
     table = (folder / "tables" / "predictions.csv").read_text()
@@ -273,3 +285,14 @@ def test_choosing_a_term_set_needs_two_training_trials(asymmetric_case):
     case, _ = asymmetric_case
     with pytest.raises(InputError, match="needs at least two training trials, got 1"):
         select_model(case.ship, case.models, [zigzag()], fit=None, progress=print)
+
+
+def test_a_case_trained_on_every_trial_says_nothing_was_predicted(case_folder, tmp_path):
+    text = (case_folder / "case.toml").read_text().replace('["train"]', '["train", "test"]')
+    anchor = '[anchor]\nsource = "A paper"\nadvance_pct = [1.0, 2.0]\n'
+    (case_folder / "all.toml").write_text(text + anchor)
+    result = run_case(load_case(case_folder / "all.toml"), case_folder / "data")
+    assert result.predictions == [] and len(result.fits) == 6
+    report = (write_case(result, tmp_path / "all") / "report.md").read_text()
+    assert "Every trial was trained on, so none is predicted" in report
+    assert "Absolute errors on the turns: no turn was predicted here." in report

@@ -34,7 +34,8 @@ model).  With more than one, the term set is chosen by leave-one-training-trial-
 (:mod:`shipid.jobs.casestudy.selection`) and the chosen one is identified on all training trials.
 Every source not trained on is predicted: each trial from its measured initial state with its
 measured rudder (:func:`shipid.validation.compare_measured`); with a refinement, by the
-regression estimate and by the final one.
+regression estimate and by the final one.  The training trials are re-simulated in the same
+way (the fit: how well the model reproduces what it was identified from).
 """
 
 from __future__ import annotations
@@ -126,6 +127,8 @@ class CaseResult:
         The primed states the training trials covered.
     predictions : list of MeasuredComparison
         Every trial not trained on, predicted by :attr:`identified` and compared.
+    fits : list of MeasuredComparison
+        Every training trial, re-simulated by :attr:`identified` in the same way.
     regression_predictions : list of MeasuredComparison or None
         The same by the regression estimate, when the case refines it.
     selection : Selection or None
@@ -139,6 +142,7 @@ class CaseResult:
     checks: list[PhysicalCheck]
     envelope: StateEnvelope
     predictions: list[MeasuredComparison]
+    fits: list[MeasuredComparison]
     regression_predictions: list[MeasuredComparison] | None = None
     selection: Selection | None = None
 
@@ -275,7 +279,8 @@ def _import_source(source: Source, data: Path, ship: Ship) -> list[Trial]:
 def run_case(
     case: Case, data: Path | None = None, progress: Progress = lambda message: None
 ) -> CaseResult:
-    """Import every source, identify on the training sources, predict every other trial.
+    """Import every source, identify on the training sources, predict every other trial and
+    re-simulate the training trials.
 
     With more than one candidate model, the term set is first chosen on the training trials
     (:func:`~shipid.jobs.casestudy.selection.select_model`, by the regression without refinement).
@@ -305,13 +310,16 @@ def run_case(
     held_out = [t for s in case.sources if s.name not in case.train for t in trials[s.name]]
     progress(f"predicting {len(held_out)} trials not trained on")
     before = None if case.refine is None else _predict(case, regression, held_out, envelope)
+    predictions = _predict(case, identified, held_out, envelope)
+    progress(f"re-simulating the {len(training)} training trials")
     return CaseResult(
         case=case,
         trials=trials,
         identified=identified,
         checks=physical_checks(identified.values, case.ship.starboard_rudder_sign()),
         envelope=envelope,
-        predictions=_predict(case, identified, held_out, envelope),
+        predictions=predictions,
+        fits=_predict(case, identified, training, envelope),
         regression_predictions=before,
         selection=selection,
     )

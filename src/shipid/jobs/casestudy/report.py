@@ -5,8 +5,10 @@ Writes, under the chosen folder::
     report.md, report.html          the report (the HTML embeds its figures)
     coefficients/identified.json    the identified model (shipid's coefficient format)
     tables/predictions.csv          every predicted trial: metrics measured, predicted, errors
+    tables/fits.csv                 the same for every training trial, re-simulated
     tables/selection.csv            the term-set selection's held-out predictions (if any)
     figures/<trial>.png             measured against predicted, one figure per trial
+    figures/training/<trial>.png    measured against re-simulated, one per training trial
     trials/<source>/<trial>.csv     the imported trials (shipid's trial format)
 
 The folder is written in full or not at all (:func:`shipid.files.staged_directory`).
@@ -60,16 +62,24 @@ def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path
         (folder / "coefficients").mkdir()
         result.identified.write_json(folder / "coefficients" / "identified.json")
         (folder / "tables").mkdir()
-        predictions_table(result).to_csv(folder / "tables" / "predictions.csv", index=False)
+        length = result.case.ship.L
+        comparisons_table(result.predictions, length).to_csv(
+            folder / "tables" / "predictions.csv", index=False
+        )
+        comparisons_table(result.fits, length).to_csv(folder / "tables" / "fits.csv", index=False)
         if result.selection is not None:
             held_out_table(result.selection).to_csv(
                 folder / "tables" / "selection.csv", index=False
             )
-        (folder / "figures").mkdir()
+        (folder / "figures" / "training").mkdir(parents=True)
         for comparison in result.predictions:
             save_figure(
-                comparison_figure(comparison, result.case.ship.L),
-                folder / "figures" / f"{comparison.name}.png",
+                comparison_figure(comparison, length), folder / "figures" / f"{comparison.name}.png"
+            )
+        for comparison in result.fits:
+            save_figure(
+                comparison_figure(comparison, length, "re-simulated"),
+                folder / "figures" / "training" / f"{comparison.name}.png",
             )
         document = case_document(result)
         (folder / "report.md").write_text(document.markdown(), encoding="utf-8")
@@ -77,11 +87,11 @@ def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path
     return Path(out)
 
 
-def predictions_table(result: CaseResult) -> pd.DataFrame:
-    """One row per predicted metric: trial, metric, measured, predicted, error (% / deg / pp)."""
+def comparisons_table(comparisons: list[MeasuredComparison], length: float) -> pd.DataFrame:
+    """One row per metric of each trial: trial, metric, measured, predicted, error (% / deg /
+    pp), ``length`` the ship's L (m)."""
     rows = []
-    length = result.case.ship.L
-    for c in result.predictions:
+    for c in comparisons:
         for key, (measured, predicted) in c.metrics.items():
             rows.append(
                 {
@@ -119,16 +129,16 @@ def _error_unit(key: str) -> str:
     return "deg" if key.endswith("_deg") else "s"
 
 
-def comparison_figure(c: MeasuredComparison, length: float) -> Figure:
-    """Measured (black) against predicted (red, dashed): track with x (north) up, heading,
-    yaw rate and speed against time."""
+def comparison_figure(c: MeasuredComparison, length: float, label: str = "predicted") -> Figure:
+    """Measured (black) against simulated (red, dashed; its legend ``label``): track with x
+    (north) up, heading, yaw rate and speed against time."""
     fig = plt.figure(figsize=(12, 6.5), layout="constrained")
     grid = fig.add_gridspec(3, 2)
     track = fig.add_subplot(grid[:, 0])
     panels = [fig.add_subplot(grid[k, 1]) for k in range(3)]
     series = [("measured", c.measured, "k", "-")]
     if c.predicted is not None:
-        series.append(("predicted", c.predicted, "tab:red", "--"))
+        series.append((label, c.predicted, "tab:red", "--"))
     for label, trial, color, style in series:
         t = trial.t - trial.t[0]
         track.plot(trial.y, trial.x, style, color=color, label=label)
@@ -144,7 +154,7 @@ def comparison_figure(c: MeasuredComparison, length: float) -> Figure:
     for ax in (track, *panels):
         ax.grid(True, alpha=0.3)
     rmse = "" if c.heading_rmse_deg is None else f", heading RMSE {c.heading_rmse_deg:.2f} deg"
-    verdict = f" — prediction diverged: {c.problem}" if c.problem else rmse
+    verdict = f" — simulation diverged: {c.problem}" if c.problem else rmse
     fig.suptitle(f"{c.name} ({c.kind}), L = {length:g} m{verdict}")
     return fig
 
@@ -180,7 +190,38 @@ def case_document(result: CaseResult) -> Document:
             _before_after_table(result),
             "prediction errors of the regression estimate and of the final (refined) one",
         )
-    doc.heading("3. Predictions of trials not trained on")
+    doc.heading("3. The training trials re-simulated")
+    doc.paragraph(
+        "The identified model flies every training trial as the predictions below do: how "
+        "well it reproduces the records it was identified from."
+    )
+    doc.table(_fit_table(result.fits), "every training trial re-simulated: the errors")
+    doc.heading("4. Predictions of trials not trained on")
+    if result.predictions:
+        _predictions_section(doc, result)
+    else:
+        doc.paragraph(
+            "Every trial was trained on, so none is predicted: leave a source out of "
+            "`[identify] train` to test the model on trials it never saw."
+        )
+    if case.anchor:
+        doc.heading("5. Against the published anchor")
+        doc.paragraph(_anchor_text(result))
+    doc.heading("Figures")
+    for c in result.predictions:
+        doc.figure(
+            f"figures/{c.name}.png",
+            f"{c.name} ({c.kind}): measured (black) and predicted (red, dashed)",
+        )
+    for c in result.fits:
+        doc.figure(
+            f"figures/training/{c.name}.png",
+            f"{c.name} ({c.kind}, training): measured (black) and re-simulated (red, dashed)",
+        )
+    return doc
+
+
+def _predictions_section(doc: Document, result: CaseResult) -> None:
     doc.paragraph(
         "Each trial is simulated from its measured initial state.  Turns replay the measured "
         "rudder command and are judged up to the pull-out; zig-zags are flown closed loop "
@@ -199,16 +240,28 @@ def case_document(result: CaseResult) -> Document:
             + "; ".join(f"{name}: {message}" for name, message in outside)
             + "."
         )
-    if case.anchor:
-        doc.heading("4. Against the published anchor")
-        doc.paragraph(_anchor_text(result))
-    doc.heading("Figures")
-    for c in result.predictions:
-        doc.figure(
-            f"figures/{c.name}.png",
-            f"{c.name} ({c.kind}): measured (black) and predicted (red, dashed)",
+
+
+def _fit_table(fits: list[MeasuredComparison]) -> pd.DataFrame:
+    rows = []
+    for c in fits:
+        errors = {key: _error(c, key) for key in c.metrics}
+        listed = "; ".join(
+            f"{_METRIC_LABELS.get(key, key)} {error:+.2f} {_short_unit(key)}"
+            for key, error in errors.items()
+            if error is not None
         )
-    return doc
+        rows.append(
+            {
+                "trial": c.name,
+                "kind": c.kind,
+                "heading RMSE (deg)": "—"
+                if c.heading_rmse_deg is None
+                else f"{c.heading_rmse_deg:.2f}",
+                "errors": f"diverged: {c.problem}" if c.problem else listed or "—",
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def _data_table(result: CaseResult) -> pd.DataFrame:
@@ -387,4 +440,5 @@ def _anchor_text(result: CaseResult) -> str:
                 f"{label}: published {published[0]:g}-{published[1]:g} %, "
                 f"here {min(values):.1f}-{max(values):.1f} %"
             )
-    return f"{anchor.get('source', '')}.  Absolute errors on the turns: " + "; ".join(ours) + "."
+    found = "; ".join(ours) if ours else "no turn was predicted here"
+    return f"{anchor.get('source', '')}.  Absolute errors on the turns: {found}."
