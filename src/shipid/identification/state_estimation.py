@@ -21,6 +21,10 @@ So states and accelerations come from one consistent estimate, as in the EKF + R
 before least squares of Alexandersson, Mao & Ringsberg (2022), Ocean Eng. 266:112940 (theirs
 smooths on the full ship model; this one only on the kinematics, so no coefficient is assumed).
 
+A rate may be unmeasured: :func:`estimate_motion` runs the same smoothers on what a source has
+(the heading smoother on psi alone when r is missing, the x and y smoothers on the positions
+alone when u, v are missing), which is how the importer fills those channels.
+
 Noise levels: each channel's white-noise standard deviation is given (``sigma``) or estimated
 from the data by :func:`shipid.noise.noise_sigma` (the normalised median absolute third
 difference, robust to quantised records; a smooth signal's third difference at 2 Hz is far below
@@ -53,6 +57,9 @@ from shipid.noise import MOTION, noise_sigma
 CHANNELS = MOTION
 """Trial columns the smoother reads, in the order of its ``signals``."""
 
+UNIFORM = 0.01
+"""Largest departure of a sampling interval from the median one, as a fraction of it."""
+
 _LOG_Q_RANGE = (-30.0, 3.0)
 """Search interval of ln q around the rough jerk scale of the data (see :func:`_jerk_scale`)."""
 
@@ -78,12 +85,12 @@ def constant_acceleration(dt: float, q: float) -> tuple[NDArray[np.float64], NDA
 
 @njit(cache=True)
 def _filter_smooth(z, variance, F, Q, x0, P0):
-    """Kalman filter and RTS smoother measuring the first two of three states.
+    """Kalman filter and RTS smoother measuring the first m (1 or 2) of three states.
 
-    z, variance : (n, 2) measurements and their noise variances; returns the smoothed states
+    z, variance : (n, m) measurements and their noise variances; returns the smoothed states
     (n, 3) and the log-likelihood of the measurements.
     """
-    n = z.shape[0]
+    n, m = z.shape
     xp = np.empty((n, 3))
     Pp = np.empty((n, 3, 3))
     xf = np.empty((n, 3))
@@ -95,18 +102,22 @@ def _filter_smooth(z, variance, F, Q, x0, P0):
             x = F @ x
             P = F @ P @ F.T + Q
         xp[k], Pp[k] = x, P
-        S = P[:2, :2].copy()
-        S[0, 0] += variance[k, 0]
-        S[1, 1] += variance[k, 1]
-        det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
-        Sinv = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / det
-        e = z[k] - x[:2]
-        K = np.ascontiguousarray(P[:, :2]) @ Sinv
+        S = P[:m, :m].copy()
+        for j in range(m):
+            S[j, j] += variance[k, j]
+        if m == 2:
+            det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+            Sinv = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / det
+        else:
+            det = S[0, 0]
+            Sinv = np.array([[1.0]]) / det
+        e = z[k] - x[:m]
+        K = np.ascontiguousarray(P[:, :m]) @ Sinv
         x = x + K @ e
-        P = P - K @ np.ascontiguousarray(P[:2, :])
+        P = P - K @ np.ascontiguousarray(P[:m, :])
         P = 0.5 * (P + P.T)
         xf[k], Pf[k] = x, P
-        loglik -= 0.5 * (math.log(det) + e @ Sinv @ e + 2.0 * math.log(2.0 * math.pi))
+        loglik -= 0.5 * (math.log(det) + e @ Sinv @ e + m * math.log(2.0 * math.pi))
     xs = np.empty((n, 3))
     xs[n - 1] = xf[n - 1]
     for k in range(n - 2, -1, -1):
@@ -124,13 +135,13 @@ def _jerk_scale(rate: NDArray[np.float64], dt: float) -> float:
 def smooth_channel(
     z: NDArray[np.float64], variance: NDArray[np.float64], dt: float
 ) -> NDArray[np.float64]:
-    """Smoothed (p, dp/dt, d2p/dt2) from measured p and dp/dt, the jerk density by likelihood.
+    """Smoothed (p, dp/dt, d2p/dt2) from measured p (and dp/dt), the jerk density by likelihood.
 
     Parameters
     ----------
-    z : ndarray, shape (n, 2)
-        Measured p and dp/dt.
-    variance : ndarray, shape (n, 2)
+    z : ndarray, shape (n, 2) or (n, 1)
+        Measured p and dp/dt, or p alone (its rate then starts from the first difference).
+    variance : ndarray, same shape as z
         Their white-noise variances.
     dt : float
         Sampling interval, s.
@@ -139,10 +150,11 @@ def smooth_channel(
     -------
     ndarray, shape (n, 3)
     """
-    x0 = np.array([z[0, 0], z[0, 1], 0.0])
-    spread = np.array([np.std(z[:, 0]), np.std(z[:, 1]), np.std(np.diff(z[:, 1])) / dt])
+    rate = z[:, 1] if z.shape[1] == 2 else np.diff(z[:, 0]) / dt
+    x0 = np.array([z[0, 0], rate[0], 0.0])
+    spread = np.array([np.std(z[:, 0]), np.std(rate), np.std(np.diff(rate)) / dt])
     P0 = np.diag((spread + np.sqrt(variance[0].max())) ** 2 + 1e-300)
-    scale = math.log(_jerk_scale(z[:, 1], dt))
+    scale = math.log(_jerk_scale(rate, dt))
 
     def run(log_q: float) -> tuple[NDArray[np.float64], float]:
         F, Q = constant_acceleration(dt, math.exp(log_q))
@@ -194,30 +206,81 @@ class KinematicSmoother:
         measured = dict(zip(CHANNELS, signals.T, strict=True))
         measured["psi"] = np.unwrap(measured["psi"])
         sigma = {c: self.sigma.get(c) or noise_sigma(measured[c]) for c in CHANNELS}
-        ones = np.ones(len(signals))
-        heading = smooth_channel(
-            np.column_stack([measured["psi"], measured["r"]]),
-            np.column_stack([ones * sigma["psi"] ** 2, ones * sigma["r"] ** 2]),
-            dt,
-        )
-        psi, r, rdot = heading.T
-        c, s = np.cos(psi), np.sin(psi)
-        u_m, v_m = measured["u"], measured["v"]
-        var_u, var_v = sigma["u"] ** 2, sigma["v"] ** 2
-        along_x = smooth_channel(
-            np.column_stack([measured["x"], c * u_m - s * v_m]),
-            np.column_stack([ones * sigma["x"] ** 2, c * c * var_u + s * s * var_v]),
-            dt,
-        )
-        along_y = smooth_channel(
-            np.column_stack([measured["y"], s * u_m + c * v_m]),
-            np.column_stack([ones * sigma["y"] ** 2, s * s * var_u + c * c * var_v]),
-            dt,
-        )
-        (_, xd, xdd), (_, yd, ydd) = along_x.T, along_y.T
-        u, v = c * xd + s * yd, -s * xd + c * yd
-        udot, vdot = c * xdd + s * ydd + r * v, -s * xdd + c * ydd - r * u
+        values, rates = _smooth_motion(measured, sigma, dt)
         kept = np.arange(self.trim, len(signals) - self.trim)
-        values = np.column_stack([u, v, r])[kept]
-        rates = np.column_stack([udot, vdot, rdot])[kept]
-        return DerivativeEstimate(kept, values, rates)
+        return DerivativeEstimate(kept, values[kept], rates[kept])
+
+
+def estimate_motion(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    psi: NDArray[np.float64],
+    u: NDArray[np.float64] | None = None,
+    v: NDArray[np.float64] | None = None,
+    r: NDArray[np.float64] | None = None,
+    source: str = "trial",
+) -> dict[str, NDArray[np.float64]]:
+    """The unmeasured ones of u, v (body-fixed, m/s) and r (rad/s), estimated by the smoother.
+
+    The three smoothers of the module docstring run on what is measured: the heading on psi
+    (rad) and r when given, psi alone otherwise; earth x and y (m) on the positions and the
+    rotated u, v when given, on the positions alone otherwise.  Each channel's noise comes from
+    :func:`shipid.noise.noise_sigma`.  t (s) must be uniformly sampled; all arrays shape (n,).
+
+    Returns
+    -------
+    dict
+        Channel name -> estimate, shape (n,), for each of u, v, r given as None.
+
+    Raises
+    ------
+    InputError
+        When only one of u, v is given, or the time (named by ``source``) is not uniform.
+    """
+    if (u is None) != (v is None):
+        raise InputError(f"{source}: u and v must be measured together or both estimated")
+    missing = [c for c, value in (("u", u), ("v", v), ("r", r)) if value is None]
+    intervals = np.diff(t)
+    dt = float(np.median(intervals))
+    if np.max(np.abs(intervals - dt)) > UNIFORM * dt:
+        raise InputError(
+            f"{source}: estimating {', '.join(missing)} needs uniformly sampled time; the "
+            f"intervals range over {np.min(intervals):.4g}-{np.max(intervals):.4g} s"
+        )
+    given = {"x": x, "y": y, "psi": np.unwrap(psi), "u": u, "v": v, "r": r}
+    measured = {c: value for c, value in given.items() if value is not None}
+    sigma = {c: noise_sigma(value) for c, value in measured.items()}
+    values, _ = _smooth_motion(measured, sigma, dt)
+    return {c: values[:, ("u", "v", "r").index(c)] for c in missing}
+
+
+def _smooth_motion(
+    measured: Mapping[str, NDArray[np.float64]], sigma: Mapping[str, float], dt: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Smoothed (u, v, r) and (du/dt, dv/dt, dr/dt), shapes (n, 3), from the channels of
+    :data:`CHANNELS` (r, or u and v, absent when not measured) with white-noise ``sigma``."""
+    ones = np.ones(len(measured["psi"]))
+
+    def smooth(channel: str, rate: NDArray[np.float64] | None = None, rate_variance=None):
+        z, variance = [measured[channel]], [ones * sigma[channel] ** 2]
+        if rate is not None:
+            z.append(rate)
+            variance.append(rate_variance)
+        return smooth_channel(np.column_stack(z), np.column_stack(variance), dt)
+
+    r_m = measured.get("r")
+    heading = smooth("psi", r_m, None if r_m is None else ones * sigma["r"] ** 2)
+    psi, r, rdot = heading.T
+    c, s = np.cos(psi), np.sin(psi)
+    u_m, v_m = measured.get("u"), measured.get("v")
+    if u_m is None or v_m is None:
+        along_x, along_y = smooth("x"), smooth("y")
+    else:
+        var_u, var_v = sigma["u"] ** 2, sigma["v"] ** 2
+        along_x = smooth("x", c * u_m - s * v_m, c * c * var_u + s * s * var_v)
+        along_y = smooth("y", s * u_m + c * v_m, s * s * var_u + c * c * var_v)
+    (_, xd, xdd), (_, yd, ydd) = along_x.T, along_y.T
+    u, v = c * xd + s * yd, -s * xd + c * yd
+    udot, vdot = c * xdd + s * ydd + r * v, -s * xdd + c * ydd - r * u
+    return np.column_stack([u, v, r]), np.column_stack([udot, vdot, rdot])
