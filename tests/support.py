@@ -141,6 +141,14 @@ def zigzag() -> Trial:
     return trial
 
 
+@cache
+def turn() -> Trial:
+    """The Mariner's 35 deg starboard turn, 200 s at 2 Hz."""
+    trial = simulate(mariner(), Turning(math.radians(35)), duration=200, rate=2)
+    assert isinstance(trial, Trial)
+    return trial
+
+
 def source_columns(trial: Trial) -> dict[str, np.ndarray]:
     """The trial's channels under the source names of :data:`SOURCE_NAMES` (SI, body-fixed)."""
     return {name: getattr(trial, channel) for name, channel in CHANNEL_OF.items()}
@@ -199,3 +207,36 @@ def write_source(
     lines += [blank] * blank_rows.count(len(table))
     path.write_bytes(("\n".join(lines) + "\n").encode(encoding))
     return path
+
+
+ESTIMABLE = {"u": "UU", "v": "VV", "r": "R"}
+"""The source columns of the channels the importer can estimate."""
+
+
+def lacking_source(
+    trial: Trial, lacks: str, noise: float = 0.0, seed: int = 0
+) -> dict[str, np.ndarray]:
+    """:func:`source_columns` without the columns of the channels ``lacks`` (e.g. ``"uvr"``),
+    with white noise of ``noise`` times 0.05 m on x, y and 0.05 deg on the heading."""
+    rng = np.random.default_rng(seed)
+    columns = source_columns(trial)
+    for channel in lacks:
+        del columns[ESTIMABLE[channel]]
+    for name, sigma in (("X", 0.05), ("Y", 0.05), ("HDG", math.radians(0.05))):
+        columns[name] = columns[name] + noise * sigma * rng.standard_normal(len(trial))
+    return columns
+
+
+def lacking_format(path: Path, lacks: str, **tables: dict[str, Any]) -> Path:
+    """:func:`write_format` for :func:`lacking_source` (no ``[frame] velocities`` without u, v),
+    the given tables merged in key by key."""
+    dropped = dict.fromkeys(lacks)
+    document: dict[str, dict[str, Any]] = {
+        "source": {"columns": [n for n in SOURCE_NAMES if CHANNEL_OF[n] not in lacks]},
+        "columns": dropped,
+        "units": dropped,
+        "frame": {"velocities": None} if "u" in lacks else {},
+    }
+    for table, values in tables.items():
+        document[table] = {**document.get(table, {}), **values}
+    return write_format(path, **document)

@@ -7,7 +7,14 @@ from typer.testing import CliRunner
 
 from shipid.cli import app
 from shipid.trial import Trial
-from support import source_columns, write_format, write_source, zigzag
+from support import (
+    lacking_format,
+    lacking_source,
+    source_columns,
+    write_format,
+    write_source,
+    zigzag,
+)
 
 runner = CliRunner()
 
@@ -79,3 +86,17 @@ def test_bad_format_and_warning(tmp_path):
     warned = run("import", first, "--format", earth, "--out", tmp_path / "out")
     assert warned.exit_code == 0 and "warning:" in warned.output
     assert "channels u, v are declared earth-fixed" in said(warned)
+
+
+def test_estimated_channels_are_reported_and_bad_axes_write_nothing(tmp_path):
+    path = write_source(tmp_path / "run1.txt", lacking_source(zigzag(), "uvr"))
+    fmt = lacking_format(tmp_path / "lab.toml", "uvr")
+    result = run("import", path, "--format", fmt, "--out", tmp_path / "out")
+    assert result.exit_code == 0, result.output
+    assert "u, v, r estimated from x, y, psi (kinematic smoother)" in said(result)
+    written = Trial.read(tmp_path / "out" / "run1.csv")
+    np.testing.assert_allclose(written.v, zigzag().v, atol=1e-4)  # measured: RMS 1.5e-6 m/s
+    bad = lacking_format(tmp_path / "bad.toml", "uvr", frame={"axes": "z-sideways"})
+    refused = run("import", path, "--format", bad, "--out", tmp_path / "bad")
+    assert refused.exit_code == 2 and "frame.axes must be one of z-down, z-up" in said(refused)
+    assert "Traceback" not in refused.output and not (tmp_path / "bad").exists()

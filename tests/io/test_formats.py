@@ -48,13 +48,17 @@ BAD = [
     ({"units": {"u": "deg"}}, "unit 'deg' does not fit channel 'u'"),
     ({"units": {"n": "rpm"}}, r"\[units\] gives 'n', which \[columns\] does not map"),
     ({"units": {"r": None}}, r"lacks the unit of channel\(s\) r"),
-    ({"columns": {"r": None}, "units": {"r": None}}, r"lacks channel\(s\) r"),
+    ({"columns": {"delta": None}, "units": {"delta": None}}, r"lacks channel\(s\) delta"),
     ({"columns": {"r": "YAW"}}, "names no source column: r = 'YAW'"),
     ({"source": {"header_row": 1}}, "exactly one of 'columns' and 'header_row'"),
     ({"source": {"columns": None, "header_row": 3}}, "header_row 3 is not within"),
     ({"source": {"encoding": "klingon"}}, "encoding 'klingon' is not a known encoding"),
     ({"source": {"header_lines": -1}}, "header_lines must be an integer >= 0"),
     ({"frame": {"velocities": "ned"}}, "frame.velocities must be one of body, earth"),
+    ({"frame": {"axes": "z-sideways"}}, "frame.axes must be one of z-down, z-up, got 'z-sideways'"),
+    ({"columns": {"v": None}, "units": {"v": None}}, "maps 'u' but not 'v'"),
+    ({"columns": {"u": None}, "units": {"u": None}}, "maps 'v' but not 'u'"),
+    ({"columns": {"r": None}}, r"\[units\] gives 'r', which \[columns\] does not map"),
     ({"scale": {"froude_factor": 0}}, "scale.froude_factor must be a positive number"),
     ({"time": {"rebuild": "fast"}}, "time.rebuild must be a positive number"),
     ({"rudder": {"sign": "nautical"}}, "rudder.sign must be one of model, physical"),
@@ -77,3 +81,9 @@ def test_missing_table_and_invalid_toml():
         parse_format(toml_text(document), "lab.toml")
     with pytest.raises(InputError, match=r"lab.toml: invalid TOML"):
         parse_format("[source\n", "lab.toml")
+
+
+def test_axes_default_to_z_down_and_z_up_is_reported(tmp_path):
+    assert load_format(write_format(tmp_path / "lab.toml")).axes == "z-down"
+    fmt = load_format(write_format(tmp_path / "up.toml", frame={"axes": "z-up"}))
+    assert fmt.axes == "z-up" and "y, v, psi, r negated (z-up axes)" in fmt.transformations()

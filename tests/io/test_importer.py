@@ -164,6 +164,51 @@ def test_correct_frames_do_not_warn(tmp_path):
         _import(tmp_path, source_columns(zigzag()))
 
 
+@pytest.mark.parametrize("velocities", ["body", "earth"])
+def test_z_up_axes_import_as_z_down(tmp_path, velocities):
+    ref = zigzag()
+    columns = source_columns(ref)
+    if velocities == "earth":
+        cos, sin = np.cos(ref.psi), np.sin(ref.psi)
+        columns["UU"], columns["VV"] = ref.u * cos - ref.v * sin, ref.u * sin + ref.v * cos
+    for name in ("Y", "VV", "HDG", "R"):  # y to port, psi and r counter-clockwise
+        columns[name] = -columns[name]
+    trial = _import(tmp_path, columns, frame={"velocities": velocities, "axes": "z-up"})
+    _same(trial, ref)
+
+
+SOURCE_UNITS = [
+    ("time", "t", "ms", 1e3),
+    ("time", "t", "min", 1 / 60),
+    ("X", "x", "mm", 1e3),
+    ("Y", "y", "cm", 1e2),
+    ("X", "x", "km", 1e-3),
+    ("UU", "u", "km/h", 3.6),
+    ("VV", "v", "cm/s", 1e2),
+    ("UU", "u", "mm/s", 1e3),
+    ("R", "r", "deg/min", 60 * 180 / math.pi),
+    ("R", "r", "rad/min", 60.0),
+]
+
+
+@pytest.mark.parametrize(("name", "channel", "unit", "per_si"), SOURCE_UNITS)
+def test_units_convert(tmp_path, name, channel, unit, per_si):
+    columns = source_columns(zigzag())
+    columns[name] = columns[name] * per_si  # the SI value expressed in the unit
+    _same(_import(tmp_path, columns, units={channel: unit}), zigzag())
+
+
+def test_propeller_speed_in_hz(tmp_path):
+    trial = _import(
+        tmp_path,
+        {**source_columns(zigzag()), "REV": np.full(len(zigzag()), 1.5)},
+        source={"columns": [*SOURCE_NAMES, "REV"]},
+        columns={"n": "REV"},
+        units={"n": "Hz"},
+    )
+    np.testing.assert_array_equal(trial.n, 1.5)
+
+
 def test_model_scale_file_is_froude_scaled(tmp_path):
     ref, scale = zigzag(), 25.0
     root = math.sqrt(scale)

@@ -2,9 +2,10 @@
 
 A format file has the tables ``[source]`` (how to read the text), ``[columns]`` (shipid channel
 = source column name), ``[units]`` (unit of every mapped channel), ``[frame]`` (velocities
-body- or earth-fixed) and optionally ``[scale]`` (model-to-full Froude factor), ``[time]``
-(rebuild rounded time stamps at a known rate) and ``[rudder]`` (sign convention of the rudder
-channels).  Anything unknown is rejected with an error naming it and the format file.
+body- or earth-fixed, required when u, v are mapped; axes z-down or z-up) and optionally
+``[scale]`` (model-to-full Froude factor), ``[time]`` (rebuild rounded time stamps at a known
+rate) and ``[rudder]`` (sign convention of the rudder channels).  Anything unknown is rejected
+with an error naming it and the format file.
 """
 
 from __future__ import annotations
@@ -19,8 +20,12 @@ from typing import Any
 
 from shipid.errors import InputError, positive
 
-REQUIRED_CHANNELS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta")
+REQUIRED_CHANNELS: tuple[str, ...] = ("t", "x", "y", "psi", "delta")
+ESTIMABLE_CHANNELS: tuple[str, ...] = ("u", "v", "r")
+"""Channels a source may lack (u and v together): estimated at import by the kinematic
+smoother (:func:`shipid.identification.state_estimation.estimate_motion`)."""
 OPTIONAL_CHANNELS: tuple[str, ...] = ("delta_c", "n")
+CHANNELS: tuple[str, ...] = REQUIRED_CHANNELS + ESTIMABLE_CHANNELS + OPTIONAL_CHANNELS
 
 KIND: dict[str, str] = {
     "t": "time",
@@ -36,17 +41,17 @@ KIND: dict[str, str] = {
 }
 """The physical kind of each channel, which decides its allowed units and Froude scaling."""
 
+_DEG = math.pi / 180.0
+_UNITS_OF_KIND: dict[str, dict[str, float]] = {
+    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0},
+    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3},
+    "angle": {"rad": 1.0, "deg": _DEG},
+    "speed": {"m/s": 1.0, "knots": 1852 / 3600, "km/h": 1 / 3.6, "cm/s": 1e-2, "mm/s": 1e-3},
+    "rate": {"rad/s": 1.0, "deg/s": _DEG, "rad/min": 1 / 60, "deg/min": _DEG / 60},
+    "revolutions": {"rps": 1.0, "Hz": 1.0, "rpm": 1 / 60},
+}
 UNITS: dict[str, tuple[str, float]] = {
-    "s": ("time", 1.0),
-    "m": ("length", 1.0),
-    "rad": ("angle", 1.0),
-    "deg": ("angle", math.pi / 180.0),
-    "m/s": ("speed", 1.0),
-    "knots": ("speed", 1852.0 / 3600.0),
-    "rad/s": ("rate", 1.0),
-    "deg/s": ("rate", math.pi / 180.0),
-    "rpm": ("revolutions", 1.0 / 60.0),
-    "rps": ("revolutions", 1.0),
+    unit: (kind, factor) for kind, units in _UNITS_OF_KIND.items() for unit, factor in units.items()
 }
 """Unit name -> (kind, factor to shipid's unit: s, m, rad, m/s, rad/s, rev/s)."""
 
@@ -62,9 +67,9 @@ FROUDE_EXPONENT: dict[str, float] = {
 
 _TABLES: dict[str, tuple[str, ...]] = {
     "source": ("delimiter", "header_lines", "encoding", "columns", "header_row"),
-    "columns": REQUIRED_CHANNELS + OPTIONAL_CHANNELS,
-    "units": REQUIRED_CHANNELS + OPTIONAL_CHANNELS,
-    "frame": ("velocities",),
+    "columns": CHANNELS,
+    "units": CHANNELS,
+    "frame": ("velocities", "axes"),
     "scale": ("froude_factor",),
     "time": ("rebuild",),
     "rudder": ("sign", "positive"),
@@ -80,9 +85,12 @@ class Format:
     ``delimiter`` is None for whitespace; ``names`` the source column names of a headerless
     file (None when ``header_row``, 1-based line of the names, is given); ``columns`` maps
     channel -> source column; ``units`` channel -> unit name; ``velocities`` is ``"body"`` or
-    ``"earth"``; ``froude_factor`` lambda (None: no scaling); ``rebuild_rate`` Hz (None: stamps
-    used as given); ``rudder_sign`` ``"model"`` or ``"physical"`` with ``rudder_positive`` the
-    side (``"starboard"`` or ``"port"``) a positive physical angle turns the ship to.
+    ``"earth"`` (None when u, v are not mapped: they are estimated); ``axes`` ``"z-down"``
+    (shipid's: y to starboard, psi and r positive turning to starboard) or ``"z-up"`` (y to
+    port, psi and r positive counter-clockwise: y, v, psi, r are negated); ``froude_factor``
+    lambda (None: no scaling); ``rebuild_rate`` Hz (None: stamps used as given);
+    ``rudder_sign`` ``"model"`` or ``"physical"`` with ``rudder_positive`` the side
+    (``"starboard"`` or ``"port"``) a positive physical angle turns the ship to.
     """
 
     name: str
@@ -94,7 +102,8 @@ class Format:
     header_row: int | None
     columns: dict[str, str]
     units: dict[str, str]
-    velocities: str
+    velocities: str | None
+    axes: str = "z-down"
     froude_factor: float | None = None
     rebuild_rate: float | None = None
     rudder_sign: str = "model"
@@ -110,17 +119,31 @@ class Format:
             return 1.0
         return float(self.froude_factor ** FROUDE_EXPONENT[KIND[channel]])
 
+    @property
+    def estimated(self) -> tuple[str, ...]:
+        """The channels of :data:`ESTIMABLE_CHANNELS` the source lacks (estimated at import)."""
+        return tuple(c for c in ESTIMABLE_CHANNELS if c not in self.columns)
+
     def transformations(self) -> list[str]:
         """What importing with this format does beyond reading, one short phrase each."""
         steps = []
         if self.rebuild_rate is not None:
             steps.append(f"time rebuilt at {self.rebuild_rate:g} Hz")
+        if self.axes == "z-up":
+            negated = [c for c in ("y", "v", "psi", "r") if c in self.columns]
+            steps.append(f"{', '.join(negated)} negated (z-up axes)")
         if self.velocities == "earth":
             steps.append("u, v earth-fixed -> body-fixed")
         if self.froude_factor is not None:
             steps.append(f"Froude-scaled x{self.froude_factor:g}")
         if self.rudder_sign == "physical":
             steps.append(f"rudder sign from physical (positive to {self.rudder_positive})")
+        if self.estimated:
+            used = ("x", "y", "psi", "r") if "u" in self.estimated else ("psi",)
+            steps.append(
+                f"{', '.join(self.estimated)} estimated from "
+                f"{', '.join(c for c in used if c in self.columns)} (kinematic smoother)"
+            )
         if "delta_c" not in self.columns:
             steps.append("delta_c reconstructed from delta")
         return steps
@@ -164,12 +187,19 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
     missing = [c for c in REQUIRED_CHANNELS if c not in columns]
     if missing:
         raise InputError(f"{origin}: [columns] lacks channel(s) {', '.join(missing)}")
+    if ("u" in columns) != ("v" in columns):
+        alone, other = ("u", "v") if "u" in columns else ("v", "u")
+        raise InputError(
+            f"{origin}: [columns] maps {alone!r} but not {other!r} (map both, or neither to "
+            "have them estimated)"
+        )
     if names is not None:
         absent = [f"{k} = {v!r}" for k, v in columns.items() if v not in names]
         if absent:
             raise InputError(f"{origin}: [columns] names no source column: {', '.join(absent)}")
     units = _units(document, columns, origin)
     rudder = document.get("rudder", {})
+    frame = document.get("frame", {})
     return Format(
         name=_string(document, "name", origin, default=Path(origin).stem),
         origin=origin,
@@ -180,9 +210,8 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
         header_row=header_row,
         columns=columns,
         units=units,
-        velocities=_choice(
-            document.get("frame", {}), "frame.velocities", ("body", "earth"), origin
-        ),
+        velocities=_velocities(document, "u" in columns, origin),
+        axes=_choice(frame, "frame.axes", ("z-down", "z-up"), origin, "z-down"),
         froude_factor=_positive(document.get("scale", {}), "froude_factor", "scale", origin),
         rebuild_rate=_positive(document.get("time", {}), "rebuild", "time", origin),
         rudder_sign=_choice(rudder, "rudder.sign", ("model", "physical"), origin, "model"),
@@ -202,7 +231,7 @@ def _check_keys(document: dict[str, Any], origin: str) -> None:
         if unknown:
             what = "channel(s)" if key in ("columns", "units") else "key(s)"
             raise InputError(f"{origin}: unknown {what} in [{key}]: {', '.join(unknown)}")
-    for table in ("source", "columns", "units", "frame"):
+    for table in ("source", "columns", "units"):
         if table not in document:
             raise InputError(f"{origin}: missing table [{table}]")
 
@@ -243,6 +272,21 @@ def _choice(
     if value not in allowed:
         raise InputError(f"{origin}: {key} must be one of {', '.join(allowed)}, got {value!r}")
     return str(value)
+
+
+def _velocities(document: dict[str, Any], mapped: bool, origin: str) -> str | None:
+    """``frame.velocities``: required when u, v are mapped, refused when they are estimated."""
+    frame = document.get("frame", {})
+    if mapped:
+        if "frame" not in document:
+            raise InputError(f"{origin}: missing table [frame] (u, v are mapped)")
+        return _choice(frame, "frame.velocities", ("body", "earth"), origin)
+    if "velocities" in frame:
+        raise InputError(
+            f"{origin}: frame.velocities is given, but [columns] maps no u, v (they are "
+            "estimated from the track)"
+        )
+    return None
 
 
 def _delimiter(source: dict[str, Any], origin: str) -> str | None:

@@ -2,11 +2,12 @@
 
 The steps, in order: read the text table the format describes (blank rows dropped, any other
 bad row an error naming the file and line), convert to SI units, rebuild rounded time stamps,
-unwrap the heading, turn earth-fixed velocities into body-fixed ones, Froude-scale to full
-scale, convert the rudder sign, reconstruct ``delta_c`` when the source has none
-(:mod:`shipid.io.command`) and check the channels against each other
-(:mod:`shipid.io.consistency`).  Positions and heading are kept as measured (x, y need not
-point along the initial heading).
+unwrap the heading, negate y, v, psi, r of z-up axes, turn earth-fixed velocities into
+body-fixed ones, Froude-scale to full scale, convert the rudder sign, estimate u, v and/or r
+when the source lacks them (:func:`shipid.identification.state_estimation.estimate_motion`),
+reconstruct ``delta_c`` when the source has none (:mod:`shipid.io.command`) and check the
+measured channels against each other (:mod:`shipid.io.consistency`).  Positions and heading
+are kept as measured (x, y need not point along the initial heading).
 """
 
 from __future__ import annotations
@@ -40,12 +41,17 @@ def import_trial(
     The result is in SI units and radians at full scale when ``[scale]`` is given; the
     trial's ``n`` holds the propeller speed (rev/s) when the format maps it.
 
+    Estimated channels are not checked: the velocity frame check (u, v against the track) is
+    skipped when u, v are estimated from that track, the yaw rate check (r against dpsi/dt)
+    when r is estimated from psi; either would pass by construction.
+
     Raises
     ------
     InputError
         For an unreadable file, a bad row (naming the line), a missing column, time stamps
-        not fitting ``[time] rebuild``, a yaw rate off by the degree factor, or a trial
-        without rudder activity when ``delta_c`` must be reconstructed.
+        not fitting ``[time] rebuild``, non-uniform time when a channel is estimated, a yaw
+        rate off by the degree factor, or a trial without rudder activity when ``delta_c``
+        must be reconstructed.
     """
     fmt = fmt if isinstance(fmt, Format) else load_format(fmt)
     path = Path(path)
@@ -53,20 +59,25 @@ def import_trial(
     channels = {c: values[c] * fmt.factor(c) for c in values}
     channels["t"] = _time(channels["t"], lines, stamps, fmt, path)
     channels["psi"] = np.unwrap(channels["psi"])
-    raw_u, raw_v = channels["u"], channels["v"]
+    _axes(channels, fmt)
+    raw_u, raw_v = channels.get("u"), channels.get("v")
     if fmt.velocities == "earth":
-        channels["u"], channels["v"] = _earth_to_body(raw_u, raw_v, channels["psi"])
+        channels["u"], channels["v"] = _earth_to_body(channels["u"], channels["v"], channels["psi"])
     for channel in channels:
         channels[channel] = channels[channel] * fmt.froude(channel)
-    scale = fmt.froude("u")
     _rudder_sign(channels, fmt, _starboard_sign(starboard_rudder))
+    if fmt.estimated:
+        channels |= _estimate(channels, str(path))
     if "delta_c" not in channels:
         channels["delta_c"] = reconstruct_command(
             channels["t"], channels["delta"], source=str(path)
         )
     t, x, y, psi = (channels[c] for c in ("t", "x", "y", "psi"))
-    check_velocity_frame(t, x, y, psi, raw_u * scale, raw_v * scale, fmt.velocities, str(path))
-    check_yaw_rate(t, psi, channels["r"], str(path))
+    if raw_u is not None and raw_v is not None and fmt.velocities is not None:
+        scale = fmt.froude("u")
+        check_velocity_frame(t, x, y, psi, raw_u * scale, raw_v * scale, fmt.velocities, str(path))
+    if "r" not in fmt.estimated:
+        check_yaw_rate(t, psi, channels["r"], str(path))
     channels["U"] = np.hypot(channels["u"], channels["v"])
     return Trial.from_columns(channels, name=path.stem, source=str(path))
 
@@ -203,12 +214,31 @@ def _half_quantum(text: str) -> float:
     return 0.5 * 10.0 ** (int(exponent or 0) - len(mantissa.partition(".")[2]))
 
 
+def _estimate(channels: Channels, source: str) -> Channels:
+    """The u, v and/or r the source lacks, from the smoother on the SI, full-scale channels."""
+    # imported here: the smoother's numba kernel is loaded only when a channel is missing
+    from shipid.identification.state_estimation import estimate_motion
+
+    t, x, y, psi = (channels[c] for c in ("t", "x", "y", "psi"))
+    measured = {c: channels[c] for c in ("u", "v", "r") if c in channels}
+    return estimate_motion(t, x, y, psi, source=source, **measured)
+
+
 def _earth_to_body(
     u: NDArray[np.float64], v: NDArray[np.float64], psi: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Body-fixed (u, v) from earth-fixed (dx/dt, dy/dt), m/s, with the heading psi (rad)."""
     cos, sin = np.cos(psi), np.sin(psi)
     return u * cos + v * sin, -u * sin + v * cos
+
+
+def _axes(channels: Channels, fmt: Format) -> None:
+    """Turn z-up axes (y to port, psi and r counter-clockwise) into shipid's z-down ones; the
+    rudder is not negated (its sign is ``[rudder]``'s)."""
+    if fmt.axes == "z-up":
+        for channel in ("y", "v", "psi", "r"):
+            if channel in channels:
+                channels[channel] = -channels[channel]
 
 
 def _starboard_sign(starboard_rudder: Ship | float) -> float:
