@@ -250,11 +250,14 @@ def test_rudder_sign(tmp_path, sign, positive, starboard, factor):
 
 
 def test_starboard_sign_from_a_ship_or_rejected(tmp_path):
-    path = write_source(tmp_path / "run1.txt", source_columns(zigzag()))
-    fmt = write_format(tmp_path / "lab.toml", rudder={"sign": "physical"})
     mariner = load_ship("mariner")
+    physical = source_columns(zigzag())  # positive to starboard, the format's default
+    for name in ("RUD", "CMD"):
+        physical[name] = mariner.starboard_rudder_sign() * physical[name]
+    path = write_source(tmp_path / "run1.txt", physical)
+    fmt = write_format(tmp_path / "lab.toml", rudder={"sign": "physical"})
     by_ship = import_trial(path, fmt, starboard_rudder=mariner)
-    np.testing.assert_allclose(by_ship.delta, mariner.starboard_rudder_sign() * zigzag().delta)
+    np.testing.assert_allclose(by_ship.delta, zigzag().delta)
     with pytest.raises(InputError, match=r"must be \+1 or -1, got 0.5"):
         import_trial(path, fmt, starboard_rudder=0.5)
 
@@ -360,3 +363,11 @@ def test_missing_file_and_repeated_stems(tmp_path):
     second = write_source(tmp_path / "a" / "run1.txt", source_columns(zigzag()))
     with pytest.raises(InputError, match="share the name"):
         import_trials([first, second], fmt)
+
+
+def test_with_the_ship_a_rudder_of_the_wrong_sign_is_refused(tmp_path):
+    path = write_source(tmp_path / "run1.txt", source_columns(zigzag()))  # model sign ...
+    fmt = write_format(tmp_path / "lab.toml", rudder={"sign": "physical"})  # ... read physical
+    import_trial(path, fmt)  # without the ship nothing tells which way it should turn
+    with pytest.raises(InputError, match=r"run1\.txt: the ship turns away from its rudder"):
+        import_trial(path, fmt, starboard_rudder=load_ship("mariner"))

@@ -296,3 +296,74 @@ def test_a_case_trained_on_every_trial_says_nothing_was_predicted(case_folder, t
     report = (write_case(result, tmp_path / "all") / "report.md").read_text()
     assert "Every trial was trained on, so none is predicted" in report
     assert "Absolute errors on the turns: no turn was predicted here." in report
+
+
+LAMBDA = 25.0  # the z-up facility records a 1:25 model
+Z_UP_NAMES = {"t": "time", "x": "X", "y": "Y", "psi": "HDG", "delta": "RUD"}
+Z_UP_UNITS = {"t": "s", "x": "m", "y": "m", "psi": "deg", "delta": "deg"}
+
+
+def _z_up_source(trial, seed: int) -> dict[str, np.ndarray]:
+    """What a z-up facility with only a tracker, a compass and a rudder sensor writes: model
+    scale time, positions (y to port) with 2 mm of noise, the heading (deg, counter-clockwise,
+    wrapped to [0, 360)) with 0.05 deg; no u, v, r and no command."""
+    rng = np.random.default_rng(seed)
+    return {
+        "time": trial.t / math.sqrt(LAMBDA),
+        "X": trial.x / LAMBDA + 0.002 * rng.standard_normal(len(trial)),
+        "Y": -trial.y / LAMBDA + 0.002 * rng.standard_normal(len(trial)),
+        "HDG": (np.degrees(-trial.psi) + 0.05 * rng.standard_normal(len(trial))) % 360,
+        "RUD": np.degrees(trial.delta),
+    }
+
+
+def _z_up_format(axes: str) -> str:
+    return toml_text(
+        {
+            "source": {"delimiter": "\t", "header_lines": 2, "columns": [*Z_UP_NAMES.values()]},
+            "columns": Z_UP_NAMES,
+            "units": Z_UP_UNITS,
+            "frame": {"axes": axes},
+            "scale": {"froude_factor": LAMBDA},
+        }
+    )
+
+
+@pytest.fixture(scope="module")
+def z_up_case(case_folder, tmp_path_factory) -> Path:
+    """The simulated Mariner's case recorded by a z-up model-scale facility without
+    velocities: four zig-zags train, a 35 deg turn is predicted."""
+    root = tmp_path_factory.mktemp("z_up")
+    groups = {
+        "train": [ZigZag(rad(a), rad(a), s, 10) for a in (10, 20) for s in ("port", "starboard")],
+        "test": [Turning(rad(35), "starboard", execute_time=10)],
+    }
+    for role, manoeuvres in groups.items():
+        (root / "data" / role).mkdir(parents=True)
+        trials = simulate(load_ship("mariner"), manoeuvres, duration=400, rate=2)
+        for seed, trial in enumerate(trials):
+            path = root / "data" / role / f"{trial.name}.txt"
+            write_source(path, _z_up_source(trial, seed), number="{:.5f}")
+    (root / "lab.toml").write_text(_z_up_format("z-up"))
+    (root / "ship.toml").write_text((case_folder / "ship.toml").read_text())
+    (root / "case.toml").write_text((case_folder / "case.toml").read_text())
+    return root
+
+
+def test_another_facilitys_format_without_velocities_identifies_and_predicts(z_up_case):
+    result = run_case(load_case(z_up_case / "case.toml"), z_up_case / "data")
+    (turn,) = result.predictions
+    assert turn.problem is None
+    for key in ("advance_pct", "transfer_pct", "tactical_diameter_pct"):
+        assert abs(turn.errors[key]) < 5, key  # measured: +0.2, -1.8, -3.9 % (noise-free: 0.05)
+    for fit in result.fits:
+        assert abs(fit.errors["second_overshoot_deg"]) < 0.5  # measured: 0.05-0.11 deg
+    assert all(check.passed for check in result.checks)
+
+
+def test_z_up_axes_declared_z_down_are_refused(z_up_case):
+    (z_up_case / "z_down.toml").write_text(_z_up_format("z-down"))
+    case = (z_up_case / "case.toml").read_text().replace('"lab.toml"', '"z_down.toml"')
+    (z_up_case / "z_down_case.toml").write_text(case)
+    with pytest.raises(InputError, match=r"turns away from its rudder.*or the axes are z-up"):
+        run_case(load_case(z_up_case / "z_down_case.toml"), z_up_case / "data")

@@ -23,6 +23,7 @@ from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
 from shipid.io.consistency import check_velocity_frame, check_yaw_rate
 from shipid.io.formats import Format, load_format
+from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.trial import Trial
 
@@ -38,6 +39,9 @@ def import_trial(
     ``starboard_rudder`` is the sign of the model's rudder angle that turns the ship to
     starboard (a :class:`Ship` gives :meth:`Ship.starboard_rudder_sign`; default -1, the
     Mariner's convention); it is used only for a format whose ``[rudder] sign = "physical"``.
+    With a :class:`Ship`, the trial is also checked against the ship's plausibility bounds
+    (:func:`shipid.plausibility.check_angle_channels`: r', the rudder limit, a ship turning
+    away from its rudder orders or turning without rudder).
     The result is in SI units and radians at full scale when ``[scale]`` is given; the
     trial's ``n`` holds the propeller speed (rev/s) when the format maps it.
 
@@ -65,7 +69,7 @@ def import_trial(
         channels["u"], channels["v"] = _earth_to_body(channels["u"], channels["v"], channels["psi"])
     for channel in channels:
         channels[channel] = channels[channel] * fmt.froude(channel)
-    _rudder_sign(channels, fmt, _starboard_sign(starboard_rudder))
+    _rudder_sign(channels, fmt, starboard_rudder)
     if fmt.estimated:
         channels |= _estimate(channels, str(path))
     if "delta_c" not in channels:
@@ -79,7 +83,17 @@ def import_trial(
     if "r" not in fmt.estimated:
         check_yaw_rate(t, psi, channels["r"], str(path))
     channels["U"] = np.hypot(channels["u"], channels["v"])
-    return Trial.from_columns(channels, name=path.stem, source=str(path))
+    trial = Trial.from_columns(channels, name=path.stem, source=str(path))
+    if isinstance(starboard_rudder, Ship):  # the ship's own plausibility bounds
+        ship = starboard_rudder
+        check_angle_channels(
+            trial.data,
+            str(path),
+            ship.L,
+            ship.rudder.max_angle,
+            ship.known_starboard_rudder_sign(),
+        )
+    return trial
 
 
 def import_trials(
@@ -249,11 +263,11 @@ def _starboard_sign(starboard_rudder: Ship | float) -> float:
     return float(starboard_rudder)
 
 
-def _rudder_sign(channels: Channels, fmt: Format, starboard_sign: float) -> None:
+def _rudder_sign(channels: Channels, fmt: Format, starboard_rudder: Ship | float) -> None:
     """Convert physical rudder angles (positive to ``fmt.rudder_positive``) to the model sign."""
     if fmt.rudder_sign == "model":
         return
-    sign = starboard_sign * (1.0 if fmt.rudder_positive == "starboard" else -1.0)
+    sign = _starboard_sign(starboard_rudder) * (1.0 if fmt.rudder_positive == "starboard" else -1.0)
     for channel in ("delta", "delta_c"):
         if channel in channels:
             channels[channel] = sign * channels[channel]
