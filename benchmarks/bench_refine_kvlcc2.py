@@ -8,7 +8,7 @@ with the given segment, RK4 step, evaluations, ML reweightings and budget; ``--f
 the fit on all trials alone, without the leave-one-trial-out check; ``--trials`` keeps the
 training trials whose names contain one of the given comma-separated parts; ``--free YN``
 refines only the sway and yaw coefficients (the surge ones keep the regression's values, up
-to one common factor).  Printed: the time, the
+to one common factor), ``--free Yv,Nv,...`` only the named coefficients.  Printed: the time, the
 refinement's message, and for each MARIN trial not trained on the prediction errors of the
 regression and of the refined estimate (zig-zag overshoots in deg; turn advance, transfer,
 tactical diameter in %, speed loss in percentage points).
@@ -57,11 +57,12 @@ def errors(comparison: MeasuredComparison) -> str:
     return ", ".join(shown)
 
 
-def free_basis(start: IdentifiedCoefficients, free: str) -> np.ndarray | None:
-    """Coefficients ``basis @ z`` with those of the equations in ``free`` free and the others
-    at ``start``'s values times one common factor; None when every equation is free."""
+def free_basis(start: IdentifiedCoefficients, free: list[str]) -> np.ndarray | None:
+    """Coefficients ``basis @ z`` with those ``free`` names (coefficient names, or equation
+    letters X, Y, N for all of theirs) free and the others at ``start``'s values times one
+    common factor; None when every coefficient is free."""
     names = list(start.values)
-    fixed = [name[0] not in free for name in names]
+    fixed = [name not in free and name[0] not in free for name in names]
     if not any(fixed):
         return None
     columns = [np.where(fixed, start.vector(), 0.0)]
@@ -83,11 +84,15 @@ def main() -> None:
         "--fit-only", action="store_true", help="one fit on all trials, no leave-one-out check"
     )
     parser.add_argument("--trials", default="", help="name parts of the trials to train on")
-    parser.add_argument("--free", default="XYN", help="equations whose coefficients are refined")
+    parser.add_argument(
+        "--free", default="XYN", help="equations (letters of XYN) or coefficient names, a,b,..."
+    )
     args = parser.parse_args()
-    if not args.free or set(args.free) - set("XYN"):
-        parser.error(f"--free takes letters of X, Y and N, got {args.free!r}")
     case = load_case("kvlcc2")
+    free = list(args.free) if set(args.free) <= set("XYN") else args.free.split(",")
+    unknown = sorted(set(free) - set("XYN") - set(case.ship.model.coefficient_names))
+    if not free or unknown:
+        parser.error(f"--free: not an equation or a coefficient of the model: {unknown}")
     began = time.perf_counter()
     result = run_case(case, args.data)
     print(f"case (import, regression, predictions): {time.perf_counter() - began:.1f} s")
@@ -116,7 +121,7 @@ def main() -> None:
         ml_iterations=args.ml_iterations,
     )
     resampled = [t.resample(args.rate) for t in training] if args.rate else training
-    basis = free_basis(result.identified, args.free)
+    basis = free_basis(result.identified, free)
     began = time.perf_counter()
 
     def progress(done: int, total: int) -> None:
