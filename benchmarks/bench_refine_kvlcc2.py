@@ -9,9 +9,10 @@ the fit on all trials alone, without the leave-one-trial-out check; ``--trials``
 training trials whose names contain one of the given comma-separated parts; ``--free YN``
 refines only the sway and yaw coefficients (the surge ones keep the regression's values, up
 to one common factor), ``--free Yv,Nv,...`` only the named coefficients.  Printed: the time, the
-refinement's message, and for each MARIN trial not trained on the prediction errors of the
-regression and of the refined estimate (zig-zag overshoots in deg; turn advance, transfer,
-tactical diameter in %, speed loss in percentage points).
+refinement's message, and for each MARIN trial not trained on (and with ``--training`` each
+training trial) the prediction errors of the regression and of the refined estimate (zig-zag
+overshoots in deg; turn advance, transfer, tactical diameter in %, speed loss in percentage
+points).
 
 Run: ``.venv/bin/python benchmarks/bench_refine_kvlcc2.py [--data ../shared/data/kvlcc2]``.
 """
@@ -85,6 +86,9 @@ def main() -> None:
     )
     parser.add_argument("--trials", default="", help="name parts of the trials to train on")
     parser.add_argument(
+        "--training", action="store_true", help="also show the training trials re-flown"
+    )
+    parser.add_argument(
         "--free", default="XYN", help="equations (letters of XYN) or coefficient names, a,b,..."
     )
     args = parser.parse_args()
@@ -148,9 +152,9 @@ def main() -> None:
         print(f"full fit: {fit.status}, {fit.n_fits} fits")
     refined = fit.coefficients
     ship = replace(case.ship, coefficients=dict(zip(fit.names, refined, strict=True)))
-    held_out = [p.measured for p in result.predictions]
-    after = compare_measured(ship, refined, held_out, result.envelope)
-    for before, now in zip(result.predictions, after, strict=True):
+    shown = result.predictions + (result.fits if args.training else [])
+    after = compare_measured(ship, refined, [c.measured for c in shown], result.envelope)
+    for before, now in zip(shown, after, strict=True):
         print(f"{before.name}:\n  regression: {errors(before)}\n  refined:    {errors(now)}")
 
 
