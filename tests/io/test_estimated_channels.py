@@ -88,3 +88,11 @@ def test_identification_from_trials_without_u_v_r(tmp_path):
     zig, circle = validate(mariner(), result.vector(), checks, duration=200)
     # measured over 10 seeds: heading RMS error 0.14-0.27 deg (zig-zag), 0.05-0.23 deg (turn)
     assert zig.heading_rmse_deg < 0.6 and circle.heading_rmse_deg < 0.6
+
+
+def test_an_import_with_uneven_stamps_points_to_the_time_rebuild(tmp_path):
+    columns = lacking_source(zigzag(), "uvr")
+    columns["time"] = columns["time"] + 0.02 * (np.arange(len(zigzag())) % 3)  # jittered
+    path = write_source(tmp_path / "run1.txt", columns)
+    with pytest.raises(InputError, match=r"run1\.txt: estimating u, v, r .*\[time\] rebuild"):
+        import_trial(path, lacking_format(tmp_path / "lab.toml", "uvr"))

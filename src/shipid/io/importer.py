@@ -71,7 +71,7 @@ def import_trial(
         channels[channel] = channels[channel] * fmt.froude(channel)
     _rudder_sign(channels, fmt, starboard_rudder)
     if fmt.estimated:
-        channels |= _estimate(channels, str(path))
+        channels |= _estimate(channels, str(path), fmt)
     if "delta_c" not in channels:
         channels["delta_c"] = reconstruct_command(
             channels["t"], channels["delta"], source=str(path)
@@ -228,14 +228,21 @@ def _half_quantum(text: str) -> float:
     return 0.5 * 10.0 ** (int(exponent or 0) - len(mantissa.partition(".")[2]))
 
 
-def _estimate(channels: Channels, source: str) -> Channels:
+def _estimate(channels: Channels, source: str, fmt: Format) -> Channels:
     """The u, v and/or r the source lacks, from the smoother on the SI, full-scale channels."""
     # imported here: the smoother's numba kernel is loaded only when a channel is missing
     from shipid.identification.state_estimation import estimate_motion
 
     t, x, y, psi = (channels[c] for c in ("t", "x", "y", "psi"))
     measured = {c: channels[c] for c in ("u", "v", "r") if c in channels}
-    return estimate_motion(t, x, y, psi, source=source, **measured)
+    try:
+        return estimate_motion(t, x, y, psi, source=source, **measured)
+    except InputError as err:
+        if fmt.rebuild_rate is not None:
+            raise
+        raise InputError(
+            f"{err} (for stamps printed rounded, give [time] rebuild = RATE in {fmt.origin})"
+        ) from None
 
 
 def _earth_to_body(
