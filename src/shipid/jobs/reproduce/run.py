@@ -20,7 +20,7 @@ is written in full or not at all (see :func:`shipid.files.staged_directory`).
 from __future__ import annotations
 
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -113,11 +113,12 @@ def _write_study(
     return example
 
 
-def _studied(
-    stage: Path, ship: Ship, settings: Settings, progress: Progress
+def _study_files(
+    stage: Path, study_run: Future[StudyResult | None], settings: Settings
 ) -> tuple[StudyResult | None, IdentifiedCoefficients | None]:
-    """The small noise study with its files written (:func:`_write_study`), and its example."""
-    study = noise_study(ship, settings, progress)
+    """The finished study of ``study_run`` with its files written (:func:`_write_study`), and
+    its example."""
+    study = study_run.result()
     return study, _write_study(stage, study, settings) if study else None
 
 
@@ -197,21 +198,23 @@ def reproduce(
     """Regenerate the paper's section IV and our results into ``out`` (see the module doc).
 
     The noise study runs on a background thread, its cells on the worker processes, while
-    this process identifies, validates and draws the trial figures: the two share no state,
-    and the results are the same as run one after the other.
+    this process identifies, validates and draws the trial figures (on the workers once the
+    study's cells are done, else here); the study's files and figure are written on the
+    background thread.  The two share no state, and the results are the same as run one
+    after the other.
     """
     out = Path(out)
     with staged_directory(out, force) as stage, ThreadPoolExecutor(1) as background:
         for sub in ("tables", "figures", "coefficients", "trials"):
             (stage / sub).mkdir()
         ship = load_ship("mariner")
+        study_run = background.submit(noise_study, ship, settings, progress)
         progress("simulating the training manoeuvres")
         manoeuvres = list(settings.training)
         training = simulate(
             ship, manoeuvres, duration=settings.training_duration, rate=settings.rate
         )
         assert isinstance(training, list)
-        study_run = background.submit(_studied, stage, ship, settings, progress)
         for trial in training:
             trial.write(stage / "trials" / f"{trial.name}.csv")
         results = identify_all(training, ship, settings, progress)
@@ -230,10 +233,12 @@ def reproduce(
         progress("drawing the figures")
         figures = _training_figures(stage / "figures", ship, settings, on_training)
         unseen_figures = _unseen_figures(stage / "figures", ship, on_unseen, settings)
-        # in this process while the study still occupies the workers, else on the workers
+        # in this process while the study's cells still occupy the workers, else on them;
+        # the study's own files and figure follow its cells on the background thread
         drawer = Executor(settings.n_jobs) if study_run.done() else Executor(1)
+        study_files = background.submit(_study_files, stage, study_run, settings)
         saved = _saved(figures + unseen_figures, drawer)
-        study, noisy_example = study_run.result()
+        study, noisy_example = study_files.result()
         progress("writing tables and the report")
         tables = {t: comparison_table(t, ship, shown) for t in TABLES}
         summaries = {t: summary(tables[t], list(shown)) for t in TABLES}
