@@ -33,6 +33,7 @@ import json
 import math
 import shutil
 import textwrap
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from importlib import metadata
@@ -46,7 +47,7 @@ from shipid.errors import InputError, positive
 from shipid.executor import Executor, task_key
 from shipid.files import atomic_output, staged_directory
 from shipid.identification import IdentifiedCoefficients
-from shipid.identification.pipeline import Pipeline, RefinementFailed
+from shipid.identification.pipeline import IdentifiabilityWarning, Pipeline, RefinementFailed
 from shipid.identification.regression import build_problem
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.model import Model
@@ -405,13 +406,16 @@ def _run_cell(
     """One method on one noisy copy of the training set: its score row and its result (a
     refinement integrating at ``step`` s).  A refinement whose simulation diverges does not
     end the study: the row scores the regression estimate it started from, with
-    ``refinement_failed`` true."""
+    ``refinement_failed`` true.  The pipeline's warnings about its input (noisy accelerations)
+    are not shown: the study feeds every method noisy data on purpose and scores the result."""
     noise = NoiseModel(relative=level)
     noisy = [noise.apply(trial, trial_seed(seed, i)) for i, trial in enumerate(clean)]
     if pipeline.refine is not None:
         pipeline = replace(pipeline, refine=replace(pipeline.refine, max_step=step))
     try:
-        result, failed = pipeline.fit(noisy, ship, seed=seed), False
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IdentifiabilityWarning)
+            result, failed = pipeline.fit(noisy, ship, seed=seed), False
     except RefinementFailed as error:  # a refinement simulation diverged: score its start
         result, failed = error.start, True
     row = {"level": level, "seed": seed, "method": pipeline.label, "refinement_failed": failed}

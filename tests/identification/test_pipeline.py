@@ -2,6 +2,7 @@
 regression estimate carried out of a failed refinement, warnings and progress reported."""
 
 import dataclasses
+import warnings
 
 import numpy as np
 import pytest
@@ -17,8 +18,14 @@ from shipid.identification import (
     fit_problem,
 )
 from shipid.identification import pipeline as pipeline_module
-from shipid.identification.derivatives import SavitzkyGolay
+from shipid.identification.derivatives import (
+    FivePointDifference,
+    SavitzkyGolay,
+    SmoothingSpline,
+    noise_share,
+)
 from shipid.identification.remedies import Structured
+from shipid.noise import parse_noise
 from shipid.terms import EQUATIONS
 from support import mariner, training_problem, training_trials
 
@@ -121,3 +128,22 @@ def test_progress_is_reported_per_stage(monkeypatch):
         )
     stage = pipeline_module.REFINE_STAGE
     assert seen == [(stage, done, 5) for done in range(1, 6)]
+
+
+def test_accelerations_dominated_by_noise_are_warned_about():
+    noisy = [parse_noise("relative:0.01").apply(t, seed=k) for k, t in enumerate(training_trials())]
+    with pytest.warns(IdentifiabilityWarning, match=r"du/dt 5\d %, dv/dt 2\d %, dr/dt 1\d %"):
+        Pipeline("central4", "ols").fit(noisy, mariner())
+    for quiet in (Pipeline("central4", "ols"), Pipeline("kalman", "ols")):  # clean; modelled
+        trials = training_trials() if quiet.derivative == "central4" else noisy
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", IdentifiabilityWarning)
+            quiet.fit(list(trials), mariner())
+
+
+def test_the_noise_share_is_the_noise_variance_over_the_estimated_one():
+    rng = np.random.default_rng(1)
+    white = rng.standard_normal((20000, 1))  # nothing but noise: all of the variance is noise
+    share = noise_share(FivePointDifference(), [white], [0.5])
+    assert share is not None and abs(share[0] - 1) < 0.05
+    assert noise_share(SmoothingSpline(), [white], [0.5]) is None  # not a fixed linear filter

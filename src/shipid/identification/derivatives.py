@@ -34,7 +34,7 @@ after the spline has a worst coefficient error of 216 % with ``trim=0``, 62 % wi
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol
 
@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
+from shipid.noise import noise_sigma
 
 
 @dataclass(frozen=True)
@@ -149,6 +150,44 @@ class SavitzkyGolay:
             else signals
         )
         return DerivativeEstimate(kept, values[kept], rates[kept])
+
+
+LINEAR_FILTERS: tuple[type, ...] = (
+    ForwardDifference,
+    CentralDifference,
+    FivePointDifference,
+    SavitzkyGolay,
+)
+"""The estimators whose derivative is a fixed linear filter of the samples."""
+
+
+def noise_share(
+    estimator: DerivativeEstimator,
+    signals: Sequence[NDArray[np.float64]],
+    intervals: Sequence[float],
+) -> NDArray[np.float64] | None:
+    """The share of the estimated derivatives' variance that white measurement noise explains,
+    per signal column, pooled over trials; None for an estimator that is not a fixed linear
+    filter (:data:`LINEAR_FILTERS`).
+
+    A trial's signals, shape (n, k), sampled every ``dt`` (s), carry white noise of standard
+    deviation sigma (:func:`shipid.noise.noise_sigma`, per column), which the filter passes as
+    ``sigma g / dt``, g its white-noise gain (the standard deviation of its derivative of unit
+    white noise at dt = 1); the share is the summed noise variance over the summed variance
+    of the estimated derivatives, shape (k,).
+    """
+    if not isinstance(estimator, LINEAR_FILTERS):
+        return None
+    white = np.random.default_rng(0).standard_normal((4096, 1))
+    gain = float(np.std(estimator(white, 1.0).rates))
+    noise = np.zeros(signals[0].shape[1])
+    total = np.zeros_like(noise)
+    for trial_signals, dt in zip(signals, intervals, strict=True):
+        rates = estimator(trial_signals, dt).rates
+        sigma = np.array([noise_sigma(column) for column in trial_signals.T])
+        noise += len(rates) * (sigma * gain / dt) ** 2
+        total += np.sum((rates - rates.mean(axis=0)) ** 2, axis=0)
+    return noise / np.maximum(total, 1e-300)
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,12 @@ from shipid.identification.fit import (
     subset_regression,
 )
 from shipid.identification.output_error import OutputErrorSettings
-from shipid.identification.regression import RegressionProblem, build_problem, check_identifiable
+from shipid.identification.regression import (
+    RegressionProblem,
+    build_problem,
+    check_identifiable,
+    check_noise,
+)
 from shipid.identification.remedies import Remedy, parse_remedy, refinement_basis
 from shipid.identification.results import IdentifiedCoefficients
 from shipid.identification.search import C_GRID, EPSILON_GRID, search_hyperparameters
@@ -259,7 +264,7 @@ class Pipeline:
         report = progress or _silent
         remedy = self._remedy(seed)
         problem = build_problem(trials, ship, self.derivative, self._speeds(trials))
-        for message in check_identifiable(problem):
+        for message in check_identifiable(problem) + check_noise(trials, self.derivative):
             warnings.warn(message, IdentifiabilityWarning, stacklevel=2)
         result, C, epsilon = self._regression(problem, ship, remedy, report)
         result = result.with_regression_errors(

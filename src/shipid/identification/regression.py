@@ -29,7 +29,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
-from shipid.identification.derivatives import DerivativeEstimator, derivative_estimator, describe
+from shipid.identification.derivatives import (
+    DerivativeEstimator,
+    derivative_estimator,
+    describe,
+    noise_share,
+)
 from shipid.model import ABKOWITZ_40, Model
 from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
@@ -425,6 +430,35 @@ def check_identifiable(problem: RegressionProblem) -> list[str]:
             "rudder angles, long enough to settle"
         )
     return [f"{side}: the terms even in v', r' and delta rest on one side only" for side in sided]
+
+
+MAX_NOISE_SHARE = 0.1
+"""Share of an estimated acceleration's variance that measurement noise may explain before
+the regression is warned: the noise enters the regressors and the targets together."""
+
+
+def check_noise(trials: Sequence[Trial], derivative: str | DerivativeEstimator) -> list[str]:
+    """A warning when measurement noise makes up more than :data:`MAX_NOISE_SHARE` of an
+    acceleration a differencing estimator gives (:func:`~shipid.identification.derivatives.
+    noise_share`); none for the estimators that model the noise (``kalman``, ``spline``)."""
+    estimator = derivative_estimator(derivative) if isinstance(derivative, str) else derivative
+    channels = getattr(estimator, "channels", ("u", "v", "r"))
+    signals = [np.column_stack([getattr(trial, c) for c in channels]) for trial in trials]
+    share = noise_share(estimator, signals, [trial.sample_interval for trial in trials])
+    if share is None:
+        return []
+    noisy = [
+        (c, value) for c, value in zip(channels, share, strict=True) if value > MAX_NOISE_SHARE
+    ]
+    if not noisy:
+        return []
+    listed = ", ".join(f"d{c}/dt {100 * value:.0f} %" for c, value in noisy)
+    return [
+        f"measurement noise makes up much of the accelerations {describe(estimator)} estimates "
+        f"({listed} of their variance; noise levels from the trials' third differences): "
+        "the regression's coefficients are unreliable; use a derivative that models the "
+        "noise (kalman) and the output-error refinement"
+    ]
 
 
 def _variable(problem: RegressionProblem, position: int) -> NDArray[np.float64]:
