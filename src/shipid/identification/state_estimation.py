@@ -33,7 +33,7 @@ likelihood of the measurements (bounded search over log q).
 
 Why no library: ``filterpy`` (the well-kept Kalman package on PyPI) runs its filter and RTS
 smoother step by step in Python and has no likelihood-based noise tuning; the model here is
-linear with 3 states and 2 measurements, so a compiled 60-line filter-smoother (numba, as the
+linear with 3 states and 2 measurements, so a compiled 90-line filter-smoother (numba, as the
 simulator) is both shorter to verify and about a hundred times faster, which matters in the
 noise study's likelihood searches.
 """
@@ -83,47 +83,102 @@ def constant_acceleration(dt: float, q: float) -> tuple[NDArray[np.float64], NDA
     return F, Q
 
 
-@njit(cache=True)
+# The kernels below are written out in scalars and 3-element loops, the RTS step's symmetric
+# 3x3 solve by hand (L D L', no square roots, no pivoting: the predicted covariance is positive
+# definite): numba compiles np.linalg, `@` and whole-array assignments, with their shape checks
+# and error messages, in seconds (the kernel written with them took 10 s, these about 1.5 s).
+
+
+@njit(cache=True, error_model="numpy")
 def _filter_smooth(z, variance, F, Q, x0, P0):
     """Kalman filter and RTS smoother measuring the first m (1 or 2) of three states.
 
-    z, variance : (n, m) measurements and their noise variances; returns the smoothed states
+    z, variance : (n, m) measurements and their noise variances; F, Q : (3, 3) transition and
+    process noise; x0 (3,), P0 (3, 3) : the first sample's prior.  Returns the smoothed states
     (n, 3) and the log-likelihood of the measurements.
     """
-    n, m = z.shape
-    xp = np.empty((n, 3))
-    Pp = np.empty((n, 3, 3))
-    xf = np.empty((n, 3))
-    Pf = np.empty((n, 3, 3))
-    x, P = x0.copy(), P0.copy()
-    loglik = 0.0
-    for k in range(n):
-        if k > 0:
-            x = F @ x
-            P = F @ P @ F.T + Q
-        xp[k], Pp[k] = x, P
-        S = P[:m, :m].copy()
-        for j in range(m):
-            S[j, j] += variance[k, j]
-        if m == 2:
-            det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
-            Sinv = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / det
-        else:
-            det = S[0, 0]
-            Sinv = np.array([[1.0]]) / det
-        e = z[k] - x[:m]
-        K = np.ascontiguousarray(P[:, :m]) @ Sinv
-        x = x + K @ e
-        P = P - K @ np.ascontiguousarray(P[:m, :])
-        P = 0.5 * (P + P.T)
-        xf[k], Pf[k] = x, P
-        loglik -= 0.5 * (math.log(det) + e @ Sinv @ e + m * math.log(2.0 * math.pi))
-    xs = np.empty((n, 3))
-    xs[n - 1] = xf[n - 1]
+    n = z.shape[0]
+    xp, xf = np.empty((n, 3)), np.empty((n, 3))  # predicted, filtered (xp[0], Pp[0] unused)
+    Pp, Pf = np.empty((n, 3, 3)), np.empty((n, 3, 3))
+    loglik = _update(z[0], variance[0], x0, P0, xf[0], Pf[0])
+    for k in range(1, n):
+        _predict(F, Q, xf[k - 1], Pf[k - 1], xp[k], Pp[k])
+        loglik += _update(z[k], variance[k], xp[k], Pp[k], xf[k], Pf[k])
+    xs, gap = xf.copy(), np.empty(3)
     for k in range(n - 2, -1, -1):
-        gain = Pf[k] @ F.T @ np.linalg.inv(Pp[k + 1])
-        xs[k] = xf[k] + gain @ (xs[k + 1] - xp[k + 1])
+        _smooth_step(F, Pf[k], xp[k + 1], Pp[k + 1], xs[k + 1], xs[k], gap)
     return xs, loglik
+
+
+@njit(cache=True, error_model="numpy")
+def _predict(F, Q, x, P, x_next, P_next):
+    """x_next = F x and P_next = F P F' + Q (all 3 states)."""
+    for i in range(3):
+        x_next[i] = F[i, 0] * x[0] + F[i, 1] * x[1] + F[i, 2] * x[2]
+        for j in range(3):
+            total = Q[i, j]
+            for b in range(3):
+                total += (F[i, 0] * P[0, b] + F[i, 1] * P[1, b] + F[i, 2] * P[2, b]) * F[j, b]
+            P_next[i, j] = total
+
+
+@njit(cache=True, error_model="numpy")
+def _update(z, variance, x, P, x_new, P_new):
+    """Measurement update of prior (x, P) by z (m,) of variances (m,), m = 1 or 2, into
+    (x_new, P_new); returns the measurement's log-likelihood."""
+    m = z.shape[0]
+    s00 = P[0, 0] + variance[0]
+    e0 = z[0] - x[0]
+    if m == 2:  # the 2x2 innovation covariance inverted by hand
+        s01, s10, s11 = P[0, 1], P[1, 0], P[1, 1] + variance[1]
+        det = s00 * s11 - s01 * s10
+        i00, i01, i10, i11 = s11 / det, -s01 / det, -s10 / det, s00 / det
+        e1 = z[1] - x[1]
+    else:  # no second measurement: its gain column is zero
+        det = s00
+        i00, i01, i10, i11 = 1.0 / det, 0.0, 0.0, 0.0
+        e1 = 0.0
+    for i in range(3):
+        k0 = P[i, 0] * i00 + P[i, 1] * i10
+        k1 = P[i, 0] * i01 + P[i, 1] * i11
+        x_new[i] = x[i] + k0 * e0 + k1 * e1
+        for j in range(3):
+            P_new[i, j] = P[i, j] - (k0 * P[0, j] + k1 * P[1, j])
+    for i in range(3):
+        for j in range(i):
+            P_new[i, j] = P_new[j, i] = 0.5 * (P_new[i, j] + P_new[j, i])
+    weighted = e0 * (i00 * e0 + i01 * e1) + e1 * (i10 * e0 + i11 * e1)
+    return -0.5 * (math.log(det) + weighted + m * math.log(2.0 * math.pi))
+
+
+@njit(cache=True, error_model="numpy")
+def _smooth_step(F, P, x_pred, P_pred, x_next, x, gap):
+    """RTS step: x (3,), filtered on entry, += P F' P_pred^-1 (x_next - x_pred), with P (3, 3)
+    its filtered covariance, (x_pred, P_pred) the next sample's prediction and x_next its
+    smoothed state; gap (3,) is workspace."""
+    for i in range(3):
+        gap[i] = x_next[i] - x_pred[i]
+    _solve_symmetric(P_pred, gap)
+    b0 = F[0, 0] * gap[0] + F[1, 0] * gap[1] + F[2, 0] * gap[2]
+    b1 = F[0, 1] * gap[0] + F[1, 1] * gap[1] + F[2, 1] * gap[2]
+    b2 = F[0, 2] * gap[0] + F[1, 2] * gap[1] + F[2, 2] * gap[2]
+    for i in range(3):
+        x[i] += P[i, 0] * b0 + P[i, 1] * b1 + P[i, 2] * b2
+
+
+@njit(cache=True, error_model="numpy")
+def _solve_symmetric(A, b):
+    """Overwrite b (3,) with A^-1 b for a symmetric positive definite A (3, 3): A = L D L'."""
+    d0 = A[0, 0]
+    l10, l20 = A[1, 0] / d0, A[2, 0] / d0
+    d1 = A[1, 1] - l10 * l10 * d0
+    l21 = (A[2, 1] - l20 * l10 * d0) / d1
+    d2 = A[2, 2] - l20 * l20 * d0 - l21 * l21 * d1
+    b[1] -= l10 * b[0]
+    b[2] -= l20 * b[0] + l21 * b[1]
+    b[0], b[1], b[2] = b[0] / d0, b[1] / d1, b[2] / d2
+    b[1] -= l21 * b[2]
+    b[0] -= l10 * b[1] + l20 * b[2]
 
 
 def _jerk_scale(rate: NDArray[np.float64], dt: float) -> float:
