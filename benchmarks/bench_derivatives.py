@@ -2,11 +2,12 @@
 
 Times :func:`shipid.identification.build_problem` (derivatives and the regression matrices of
 eqs. (9)-(15)) for each derivative method on the 35 deg turn and 10/10, 15/15, 20/20 zig-zags
-(300 s at 2 Hz, clean), best of ``--repeat`` runs after one warm-up run (numba's compilation of
-the ``kalman`` smoother stays outside the timing), with the 5-point difference ``central4`` as
-the baseline of the ratio column.
+(300 s at 2 Hz, clean, or with ``--noise`` relative white noise, trial i drawn with seed i),
+best of ``--repeat`` runs after one warm-up run (numba's compilation of the ``kalman`` smoother
+stays outside the timing), with the 5-point difference ``central4`` as the baseline of the ratio
+column.
 
-Run: ``.venv/bin/python benchmarks/bench_derivatives.py [--repeat 3]``.
+Run: ``.venv/bin/python benchmarks/bench_derivatives.py [--repeat 3] [--noise 0.01]``.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from collections.abc import Callable
 
 from shipid.identification import DERIVATIVES, build_problem
 from shipid.manoeuvres import paper_training_set
+from shipid.noise import NoiseModel
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 
@@ -34,9 +36,11 @@ def best_time(function: Callable[[], object], repeat: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--noise", type=float, default=0.0, help="relative white noise")
     args = parser.parse_args()
     ship = load_ship("mariner")
-    trials = simulate(ship, paper_training_set(), duration=300, rate=2)
+    clean = simulate(ship, paper_training_set(), duration=300, rate=2)
+    trials = [NoiseModel(relative=args.noise).apply(trial, i) for i, trial in enumerate(clean)]
     timings = {}
     for name in DERIVATIVES:
         build_problem(trials, ship, name)  # warm-up (compilation)
