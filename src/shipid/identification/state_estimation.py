@@ -86,7 +86,7 @@ def constant_acceleration(dt: float, q: float) -> tuple[NDArray[np.float64], NDA
 # The kernels below are written out in scalars and 3-element loops, the RTS step's symmetric
 # 3x3 solve by hand (L D L', no square roots, no pivoting: the predicted covariance is positive
 # definite): numba compiles np.linalg, `@` and whole-array assignments, with their shape checks
-# and error messages, in seconds (the kernel written with them took 10 s, these about 1.5 s).
+# and error messages, in seconds (the kernel written with them took 9-10 s, these under 2 s).
 
 
 @njit(cache=True, error_model="numpy")
