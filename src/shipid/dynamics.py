@@ -76,6 +76,11 @@ def ship_parameters(ship: Ship) -> NDArray[np.float64]:
     )
 
 
+# Whole-array comparisons and array-to-array assignments are written as loops in these kernels:
+# numba compiles them, with their shape checks and error messages, in seconds
+# (benchmarks/bench_compile.py).
+
+
 @njit(cache=True, error_model="numpy")
 def _monomial_tree(powers):
     """The term set's monomials as a tree: node 0 is 1, node m is node ``parent[m]`` times
@@ -84,27 +89,45 @@ def _monomial_tree(powers):
     Shared monomials (e.g. Yv and Nv) and shared factors are evaluated once.
     """
     n_terms = powers.shape[0]
-    size = powers.sum() + 1
+    size = 1
+    for k in range(n_terms):
+        for v in range(4):
+            size += powers[k, v]
     exponents = np.zeros((size, 4), np.int64)
     parent, var = np.zeros(size, np.int64), np.zeros(size, np.int64)
     term_node = np.empty(n_terms, np.int64)
     n, walk = 1, np.zeros(4, np.int64)
     for k in range(n_terms):
         node = 0
-        walk[:] = 0
+        for v in range(4):
+            walk[v] = 0
         for v in range(4):
             for _ in range(powers[k, v]):
                 walk[v] += 1
-                found = -1
-                for m in range(n):
-                    if np.all(exponents[m] == walk):
-                        found = m
+                found = _node_of(exponents, n, walk)
                 if found < 0:
-                    exponents[n], parent[n], var[n], found = walk, node, v, n
+                    for w in range(4):
+                        exponents[n, w] = walk[w]
+                    parent[n], var[n], found = node, v, n
                     n += 1
                 node = found
         term_node[k] = node
     return parent[:n], var[:n], term_node
+
+
+@njit(cache=True, error_model="numpy")
+def _node_of(exponents, n, walk):
+    """The last of the first ``n`` nodes whose exponents are ``walk``; -1 if none."""
+    found = -1
+    for m in range(n):
+        if (
+            exponents[m, 0] == walk[0]
+            and exponents[m, 1] == walk[1]
+            and exponents[m, 2] == walk[2]
+            and exponents[m, 3] == walk[3]
+        ):
+            found = m
+    return found
 
 
 @njit(cache=True, error_model="numpy")
@@ -117,7 +140,8 @@ def _model(coef, powers, equation):
     """
     parent, var, term_node = _monomial_tree(powers)
     nodes = np.zeros((parent.shape[0], 6))
-    nodes[:, 0], nodes[:, 1] = parent, var
+    for m in range(parent.shape[0]):
+        nodes[m, 0], nodes[m, 1] = parent[m], var[m]
     for k in range(coef.shape[0]):
         nodes[term_node[k], 2 + equation[k]] += coef[k]
     return nodes, term_node
@@ -522,7 +546,7 @@ def integrate_one(
                 else _segment_command(t, j, knot_time, knot_value, n_knots, interpolation)
             )
             if n_sens:
-                sens_out[step // stride] = sens
+                _copy_rows(sens, sens_out[step // stride])
         if step == total_steps:
             break
         t_end = (step + 1) * h
@@ -559,8 +583,7 @@ def integrate_one(
                 else _segment_commands(t_a, t_b, j, knot_time, knot_value, n_knots, interpolation)
             )
             saved = y
-            if n_sens:
-                saved_sens[:] = sens
+            _copy_rows(sens, saved_sens)
             for p in range(n_sens):  # t_b is fixed, or the ramp's end
                 step_sens[p] = (ramp_sens[p] if at_ramp_end else 0.0) - start_time_sens[p]
             y, stages, rates = _rk4_states(saved, t_b - t_a, command, nodes, par)
@@ -586,8 +609,7 @@ def integrate_one(
                 for p in range(n_sens):  # the shortened step (t_b - t_a) fraction
                     step_sens[p] = fraction * step_sens[p] + (t_b - t_a) * fraction_sens[p]
                 t_b = t_a + fraction * (t_b - t_a)
-                if n_sens:
-                    sens[:] = saved_sens
+                _copy_rows(saved_sens, sens)
                 y, stages, rates = _rk4_states(saved, t_b - t_a, command, nodes, par)
                 if n_sens:
                     _rk4_sensitivities(
@@ -626,8 +648,17 @@ def _ramp_end(t, command, delta, p):
 @njit(cache=True, error_model="numpy")
 def _zigzag_target(state, sens, reference, sign, heading, target_sens):
     """Heading (rad) that reverses the first zig-zag execute; its derivative into target_sens."""
+    for p in range(target_sens.shape[0]):
+        target_sens[p] = sens[5, p] if math.isnan(reference) else 0.0
     if math.isnan(reference):
-        target_sens[:] = sens[5]
         return state[5] + sign * heading
-    target_sens[:] = 0.0
     return reference + sign * heading
+
+
+@njit(cache=True, error_model="numpy")
+def _copy_rows(source, target):
+    """``target[:] = source`` for two (rows, columns) arrays, element by element (see the
+    note above :func:`_monomial_tree`)."""
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            target[i, j] = source[i, j]

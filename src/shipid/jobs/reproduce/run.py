@@ -208,13 +208,15 @@ def reproduce(
         for sub in ("tables", "figures", "coefficients", "trials"):
             (stage / sub).mkdir()
         ship = load_ship("mariner")
-        study_run = background.submit(noise_study, ship, settings, progress)
         progress("simulating the training manoeuvres")
         manoeuvres = list(settings.training)
         training = simulate(
             ship, manoeuvres, duration=settings.training_duration, rate=settings.rate
         )
         assert isinstance(training, list)
+        # after this process's first simulation: on a cold start the workers then load the
+        # simulation kernel from numba's cache instead of compiling it beside this process
+        study_run = background.submit(noise_study, ship, settings, progress)
         for trial in training:
             trial.write(stage / "trials" / f"{trial.name}.csv")
         results = identify_all(training, ship, settings, progress)
