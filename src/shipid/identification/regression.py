@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
+from shipid.identification.blas import one_blas_thread
 from shipid.identification.derivatives import (
     DerivativeEstimator,
     derivative_estimator,
@@ -146,14 +147,12 @@ class RegressionProblem:
         columns scaled to unit norm (``scaled``) or as they are; computed once per problem
         (every diagnostic uses them), on one BLAS thread (these thin SVDs run many times
         slower when their threads compete with others on a busy machine)."""
-        from threadpoolctl import threadpool_limits
-
         key = (equation, scaled)
         if key not in self._decompositions:
             matrix = self.features[equation]
             if scaled:
                 matrix = matrix / _column_norms(matrix)
-            with threadpool_limits(limits=1, user_api="blas"):
+            with one_blas_thread():
                 _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
             self._decompositions[key] = (singular, vt)
         return self._decompositions[key]

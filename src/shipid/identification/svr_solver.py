@@ -63,9 +63,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dgeqrf, dpotrs
-from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
+from shipid.identification.blas import one_blas_thread
 
 _STEP_FRACTION = 0.99  # fraction of the distance to the boundary taken by each step
 
@@ -378,7 +378,7 @@ def solve_svr_batch(
         raise InputError("solve_svr_batch: every problem must leave the same unknowns free")
     # one BLAS thread: the thin QR factors of every iteration ran 2x slower with the default
     # threads on a busy 2-core machine (shipid identify: 18 s against 36 s), and gain nothing
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         return _iterate(A, y, q, tubes, tol, max_iter)
 
 

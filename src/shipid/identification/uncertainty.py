@@ -25,9 +25,9 @@ from dataclasses import replace
 import numpy as np
 from joblib import Parallel, delayed
 from numpy.typing import NDArray
-from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
+from shipid.identification.blas import one_blas_thread
 from shipid.identification.output_error import (
     OutputErrorFit,
     OutputErrorProblem,
@@ -43,7 +43,7 @@ from shipid.trial import Trial
 def gauss_newton(fit: OutputErrorFit) -> Uncertainty:
     """Standard errors and correlations of the coefficients of an output-error fit."""
     # one BLAS thread: these tall QRs and the SVD run many times slower with competing threads
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         # the block-reduced Jacobian: the same J^T J, so the same singular values and vectors
         jacobian, residuals = fit.blocks.compressed(), fit.residuals
         m, p = len(residuals), jacobian.shape[1]

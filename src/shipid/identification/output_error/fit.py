@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from threadpoolctl import threadpool_limits
 
 from shipid.errors import InputError
+from shipid.identification.blas import one_blas_thread
 from shipid.identification.output_error.noise import ml_sigma
 from shipid.identification.output_error.problem import N_FREE_STATES, Diverged, OutputErrorProblem
 from shipid.identification.output_error.solver import BlockJacobian, Solution, levenberg_marquardt
@@ -193,7 +193,7 @@ def fit_output_error(
     fits: list[tuple[OutputErrorProblem, Solution]] = []
     # one BLAS thread: the small dense solves gain nothing from threads, and a single thread
     # keeps the result bit-for-bit reproducible
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         rounds = 1
         if settings.covariance == "ml" and not problem.fixed.all():
             found = _fit_once(start, _Objective(problem, start, None), states, z0, deadline)
