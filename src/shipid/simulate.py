@@ -15,6 +15,7 @@ import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import cache
 
 import numba
 import numpy as np
@@ -360,8 +361,14 @@ def _run_batch(run: Callable[[int], None], size: int) -> None:
         for b in range(size):
             run(b)
         return
-    with ThreadPoolExecutor(workers) as pool:
-        list(pool.map(run, range(size)))
+    list(_thread_pool(workers).map(run, range(size)))
+
+
+@cache
+def _thread_pool(workers: int) -> ThreadPoolExecutor:
+    """One pool per size, kept for the process: a refinement simulates hundreds of small
+    batches, and would otherwise start and join threads for each."""
+    return ThreadPoolExecutor(workers, thread_name_prefix="shipid-simulate")
 
 
 def _to_trial(time: NDArray[np.float64], samples: NDArray[np.float64], name: str) -> Trial:
