@@ -41,7 +41,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from shipid.errors import InputError, positive
 from shipid.executor import Executor, task_key
@@ -59,6 +58,7 @@ from shipid.trial import Trial
 from shipid.validation import Validation, validate
 
 if TYPE_CHECKING:
+    import pandas as pd
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -225,6 +225,8 @@ def run_noise_study(
         report(len(done), len(grid))
     if folder is not None:  # the same tables whether cells were computed now or before
         done = _stored_cells(folder, keys)
+    import pandas as pd
+
     parts = [done[i] for i in range(len(grid))]
     runs = pd.DataFrame([row for row, _ in parts])
     results = {(row["level"], row["seed"], row["method"]): result for row, result in parts}
@@ -437,14 +439,15 @@ def _score(
     its columns are NaN).
     """
     summary = result.summary()
-    errors = result.to_frame()["rel_error_pct"].abs()
+    errors = result.relative_errors_pct()
+    major_worst = max(major, key=lambda name: abs(errors[name]))
     uncertainty = result.uncertainty
     row: dict[str, Any] = {
         "coef_median_pct": summary["median_error_pct"],
         "coef_worst_pct": summary["worst_error_pct"],
         "coef_worst": summary["worst"],
-        "coef_major_worst_pct": float(errors[list(major)].max()),
-        "coef_major_worst": str(errors[list(major)].idxmax()),
+        "coef_major_worst_pct": abs(errors[major_worst]),
+        "coef_major_worst": major_worst,
         "undetermined": ",".join(uncertainty.undetermined) if uncertainty else None,
     }
     try:
@@ -517,6 +520,8 @@ def summarise(runs: pd.DataFrame) -> pd.DataFrame:
     ``n_seeds`` is the number of runs; ``n_refinement_failed`` counts the runs whose
     refinement diverged, scored with the regression estimate it started from.
     """
+    import pandas as pd
+
     per_run = pd.DataFrame(
         {
             "level": runs["level"],

@@ -26,10 +26,9 @@ import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
@@ -37,6 +36,9 @@ from shipid.files import atomic_output
 from shipid.model import ABKOWITZ_40, Model, model_from_spec
 from shipid.ship import read_coefficient_document
 from shipid.terms import EQUATIONS
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 FLAG_LEVELS_PCT: tuple[float, ...] = (50.0, 100.0)
 """Relative standard errors (per cent) above which a coefficient is flagged, graded."""
@@ -241,13 +243,15 @@ class IdentifiedCoefficients:
     def to_frame(self) -> pd.DataFrame:
         """One row per coefficient (paper order): ``equation, identified, reference,
         abs_error, rel_error_pct`` indexed by name; NaN where there is no reference."""
+        import pandas as pd
+
+        relative = self.relative_errors_pct()
         rows = []
         for term in self.model.terms:
             value = self.values[term.name]
             reference = self.reference.get(term.name, math.nan)
-            error = value - reference
-            relative = 100 * error / abs(reference) if reference else math.nan
-            rows.append((term.name, term.equation, value, reference, error, relative))
+            error = relative.get(term.name, math.nan)
+            rows.append((term.name, term.equation, value, reference, value - reference, error))
         frame = pd.DataFrame(
             rows,
             columns=["name", "equation", "identified", "reference", "abs_error", "rel_error_pct"],
@@ -298,19 +302,29 @@ class IdentifiedCoefficients:
     def summary(self) -> dict[str, Any]:
         """``median_error_pct`` and ``worst_error_pct`` (absolute relative errors), the
         ``worst`` coefficient's name and ``n_above_10pct``; NaN/None without a reference."""
-        errors = self.to_frame()["rel_error_pct"].abs().dropna()
-        if errors.empty:
+        errors = {name: abs(error) for name, error in self.relative_errors_pct().items()}
+        if not errors:
             return {
                 "median_error_pct": math.nan,
                 "worst_error_pct": math.nan,
                 "worst": None,
                 "n_above_10pct": 0,
             }
+        worst = max(errors, key=errors.__getitem__)
         return {
-            "median_error_pct": float(errors.median()),
-            "worst_error_pct": float(errors.max()),
-            "worst": str(errors.idxmax()),
-            "n_above_10pct": int((errors > 10).sum()),
+            "median_error_pct": float(np.median(list(errors.values()))),
+            "worst_error_pct": errors[worst],
+            "worst": worst,
+            "n_above_10pct": sum(error > 10 for error in errors.values()),
+        }
+
+    def relative_errors_pct(self) -> dict[str, float]:
+        """Name -> ``100 (identified - reference) / |reference|`` (per cent, signed) of every
+        coefficient with a nonzero reference, in the model's order."""
+        return {
+            term.name: 100 * (self.values[term.name] - reference) / abs(reference)
+            for term in self.model.terms
+            if math.isfinite(reference := self.reference.get(term.name, 0.0)) and reference
         }
 
     def equation_summary(self) -> pd.DataFrame:
@@ -319,6 +333,8 @@ class IdentifiedCoefficients:
         None without a reference); ``condition_number`` (unit-norm columns) and the
         ``largest_vif`` with its column ``largest_vif_column`` (NaN and None without the
         equation's diagnostics, always for ``all``)."""
+        import pandas as pd
+
         frame = self.to_frame()
         rows = []
         for equation in (*EQUATIONS, "all"):
