@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from shipid import Turning, ZigZag
+from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
-from shipid.validation import validate
+from shipid.validation import compare_measured, validate
 
 
 def test_reference_coefficients_validate_perfectly(mariner):
@@ -32,3 +33,29 @@ def test_a_changed_rudder_derivative_shows_up(mariner):
         result.reference_metrics.value("first_overshoot_deg"), abs=0.01
     )
     assert np.array_equal(result.reference.t, result.predicted.t)
+
+
+def test_where_a_record_and_its_replay_reversed_the_rudder_is_compared(mariner):
+    """A zig-zag flown by the replay's own rule reverses where its replay does.  One whose
+    helmsman counted the check angle from a course 1.5 deg to port of the initial one reversed
+    1.5 deg early, then 1.5 deg late (from the heading at the execute); the replay, counting
+    from the execute heading, reverses the second time more than 3 deg before the record."""
+    plans = [
+        ZigZag(math.radians(10), math.radians(10), execute_time=10),
+        ZigZag(math.radians(10), math.radians(10), execute_time=10, reference_heading=-0.02618),
+    ]
+    same, other = compare_measured(
+        mariner, mariner.coefficient_vector(), simulate(mariner, plans, duration=300, rate=10)
+    )
+    second, third = "second_execute_heading_deg", "third_execute_heading_deg"
+    for key in (second, third):
+        assert same.metrics[key][0] == pytest.approx(10.0, abs=0.15)
+        assert abs(same.errors[key]) < 0.05
+    (measured_second, replayed_second), (measured_third, replayed_third) = (
+        other.metrics[second],
+        other.metrics[third],
+    )
+    assert measured_third - measured_second > 3.0
+    assert measured_second + measured_third == pytest.approx(20.0, abs=0.15)
+    assert replayed_third == pytest.approx(replayed_second, abs=0.15)
+    assert other.errors[third] < -3.0

@@ -18,6 +18,7 @@ from shipid.errors import InputError
 from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
 from shipid.metrics import (
     TrialMetrics,
+    _reversals,
     execute_index,
     trial_metrics,
     turning_metrics,
@@ -131,7 +132,9 @@ class MeasuredComparison:
     errors : dict
         ``advance_pct``, ``advance_L``, ... for a turn (predicted minus measured, in % of the
         measured value and in ship lengths), ``speed_loss_pp`` (percentage points), and
-        ``first_overshoot_deg``, ``second_overshoot_deg`` for a zig-zag.
+        ``first_overshoot_deg``, ``second_overshoot_deg`` for a zig-zag, with
+        ``second_execute_heading_deg``, ``third_execute_heading_deg``: the heading change at
+        which the rudder was reversed (:func:`_reversal_headings`).
     outside_training : tuple of str
         Where the prediction left the range of states the training trials covered.
     """
@@ -296,10 +299,13 @@ def _measured_metrics(trial: Trial, kind: str) -> dict[str, float | None]:
     """The IMO metrics compared for a measured trial (m, deg, fraction)."""
     if kind == "zigzag":
         zz = zigzag_metrics(trial)
+        reversals: list[float | None] = [*_reversal_headings(trial), None, None]
         return {
             "first_overshoot_deg": zz.first_overshoot_deg,
             "second_overshoot_deg": zz.second_overshoot_deg,
             "time_to_second_execute_s": zz.time_to_second_execute_s,
+            "second_execute_heading_deg": reversals[0],
+            "third_execute_heading_deg": reversals[1],
         }
     turn = turning_metrics(trial)
     return {
@@ -308,6 +314,18 @@ def _measured_metrics(trial: Trial, kind: str) -> dict[str, float | None]:
         "tactical_diameter_m": turn.tactical_diameter_m,
         "speed_loss": _speed_loss_after_full_circle(trial),
     }
+
+
+def _reversal_headings(trial: Trial) -> list[float]:
+    """|Heading change| from the execute at each rudder reversal (the 2nd, 3rd, ... execute), deg.
+
+    A closed-loop replay reverses at its check angle; a record where its helmsman did.  Their
+    difference shows how differently the two were steered (a late reversal, or a check angle
+    counted from another course than the heading at the execute), which moves the overshoots.
+    """
+    start = execute_index(trial)
+    psi = np.unwrap(trial.psi)
+    return [math.degrees(abs(float(psi[k] - psi[start]))) for k in _reversals(trial.delta_c, start)]
 
 
 def _speed_loss_after_full_circle(trial: Trial) -> float | None:

@@ -39,6 +39,8 @@ _METRIC_LABELS = {
     "first_overshoot_deg": "1st overshoot",
     "second_overshoot_deg": "2nd overshoot",
     "time_to_second_execute_s": "time to 2nd execute",
+    "second_execute_heading_deg": "heading change at 2nd execute",
+    "third_execute_heading_deg": "heading change at 3rd execute",
 }
 
 _COMPARED = (
@@ -228,7 +230,10 @@ def _predictions_section(doc: Document, result: CaseResult) -> None:
         "(the rudder reverses when the *predicted* heading reaches the check angle).  Errors "
         "are predicted minus measured: distances in % of the measured value and in ship "
         "lengths L, speed loss in percentage points, overshoots in degrees.  Heading RMSE is "
-        "over the first 360 deg of a turn and the whole record of a zig-zag."
+        "over the first 360 deg of a turn and the whole record of a zig-zag.  The heading "
+        "change at the 2nd and 3rd executes is where the rudder was reversed: the replay's at "
+        "its check angle, the record's where its helmsman reversed it; a difference moves "
+        "the overshoots that follow."
     )
     doc.table(
         _summary_table(result), "every trial not trained on: measured, predicted and the error"
