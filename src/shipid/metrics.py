@@ -243,7 +243,7 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
         ``None`` for every event.
     """
     ref = _reference(trial)
-    reversals = _reversals(trial.delta_c, ref.index)
+    reversals = rudder_reversals(trial.delta_c, ref.index)
     if not reversals and heading is None:
         raise InputError(f"trial {trial.name!r}: the rudder is never reversed; not a zig-zag")
     decisive = reversals[0] if reversals else int(np.argmax(np.abs(ref.heading_change)))
@@ -282,7 +282,7 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
     )
 
 
-def _reversals(command: NDArray[np.float64], start: int) -> list[int]:
+def rudder_reversals(command: NDArray[np.float64], start: int) -> list[int]:
     """Sample indices at which the commanded rudder has changed sign (after ``start``)."""
     signs = np.sign(command[start:])
     nonzero = np.flatnonzero(signs)

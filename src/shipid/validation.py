@@ -18,8 +18,8 @@ from shipid.errors import InputError
 from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
 from shipid.metrics import (
     TrialMetrics,
-    _reversals,
     execute_index,
+    rudder_reversals,
     trial_metrics,
     turning_metrics,
     zigzag_metrics,
@@ -325,7 +325,8 @@ def _reversal_headings(trial: Trial) -> list[float]:
     """
     start = execute_index(trial)
     psi = np.unwrap(trial.psi)
-    return [math.degrees(abs(float(psi[k] - psi[start]))) for k in _reversals(trial.delta_c, start)]
+    reversals = rudder_reversals(trial.delta_c, start)
+    return [math.degrees(abs(float(psi[k] - psi[start]))) for k in reversals]
 
 
 def _speed_loss_after_full_circle(trial: Trial) -> float | None:
