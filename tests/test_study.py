@@ -1,5 +1,6 @@
 """The noise study: method specs, a tiny deterministic run, files and the CLI."""
 
+import io
 import math
 from dataclasses import replace
 
@@ -133,6 +134,18 @@ def test_one_level_is_drawn_as_bars_and_several_as_lines(tiny):
     assert all(len(ax.texts) == len(METHODS) for ax in one.axes)  # each bar's value
     several = study_figure(tiny.summary)
     assert all(len(ax.lines) == len(METHODS) and not ax.patches for ax in several.axes)
+
+
+def test_a_figure_whose_column_has_no_finite_value_says_so(tiny):
+    """Every run diverged (or no held-out turn reached its tactical diameter): that panel
+    cannot be drawn on a log axis, says so, and the figure still saves."""
+    for summary in (tiny.summary[tiny.summary["level"] == 0.01].copy(), tiny.summary.copy()):
+        summary["td_error_pct"] = math.nan
+        figure = study_figure(summary)
+        figure.savefig(io.BytesIO(), format="png")
+        panel = next(ax for ax in figure.axes if "tactical" in ax.get_title())
+        assert "no finite value" in [text.get_text() for text in panel.texts]
+        assert panel.get_xscale() == panel.get_yscale() == "linear"
 
 
 @pytest.mark.slow

@@ -590,7 +590,8 @@ def _style(index: int) -> dict[str, Any]:
 def _line_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
     for i, (method, rows) in enumerate(summary.groupby("method", sort=False)):
         ax.plot(100 * rows["level"], rows[column], label=str(method), **_style(i))
-    ax.set_yscale("log")
+    if _shows_values(ax, summary[column].to_numpy(dtype=float)):
+        ax.set_yscale("log")
     ax.set_xlabel("noise level, % of each channel's standard deviation")
 
 
@@ -605,11 +606,20 @@ def _bar_panel(ax: Axes, summary: pd.DataFrame, column: str) -> None:
     ax.bar_label(bars, labels=[f"{v:.3g}" for v in values], padding=3, fontsize=8)
     ax.set_yticks(positions, labels=list(summary["method"]), fontsize=8)
     ax.invert_yaxis()
-    ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    shown = values[np.isfinite(values) & (values > 0)]
-    if shown.size:
+    if _shows_values(ax, values):
+        shown = values[np.isfinite(values) & (values > 0)]
+        ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlim(10 ** (math.floor(math.log10(shown.min())) - 1), 10 * shown.max())
+
+
+def _shows_values(ax: Axes, values: np.ndarray) -> bool:
+    """Whether any value is finite and positive (a log axis can show it); if none is, the
+    panel says so instead (every run diverged, or no prediction reached the metric)."""
+    if np.any(np.isfinite(values) & (values > 0)):
+        return True
+    ax.text(0.5, 0.5, "no finite value", ha="center", va="center", transform=ax.transAxes)
+    return False
 
 
 def write_study(result: StudyResult, out: str | Path, force: bool = False) -> Path:
