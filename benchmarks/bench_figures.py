@@ -1,13 +1,13 @@
-"""Benchmark: the CPU time to draw and save one trial figure, fixed margins against matplotlib's
-constrained layout.
+"""Benchmark: the CPU time to draw and save one trial figure as the package does, against
+Pillow's default PNG compression and against matplotlib's constrained layout.
 
 Draws the reproduction's kind of figure (:func:`shipid.plotting.trial_figure`: a 300 s 20/20
 zig-zag of the Mariner against two perturbed predictions, five panels) and saves it as PNG at
-the package's resolution into memory, ``--repeat`` times each way, alternately: as
-:func:`~shipid.plotting.trial_figure` lays it out (fixed margins) and the same figure with the
-constrained layout engine switched on (how figures were laid out before).  Prints the median
-CPU seconds per figure of each (:func:`time.process_time`, insensitive to other jobs' load) and
-their ratio.
+the package's resolution into memory, ``--repeat`` times each way, alternately: as the package
+saves it (fixed margins, :data:`shipid.plotting.PNG_OPTIONS`), with Pillow's default PNG
+compression instead, and with the constrained layout engine switched on as well (how figures
+were made before).  Prints the median CPU seconds per figure of each
+(:func:`time.process_time`, insensitive to other jobs' load), the PNG size, and the ratios.
 
 Run: ``.venv/bin/python benchmarks/bench_figures.py [--repeat 7]``.
 """
@@ -23,10 +23,17 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from shipid.manoeuvres import ZigZag
-from shipid.plotting import trial_figure
+from shipid.plotting import PNG_OPTIONS, trial_figure
 from shipid.ship import load_ship
 from shipid.simulate import simulate
 from shipid.trial import Trial
+
+WAYS = {
+    "package (fixed margins, PNG level 1)": (False, PNG_OPTIONS),
+    "Pillow's default PNG compression": (False, {}),
+    "default PNG and constrained layout": (True, {}),
+}
+"""Each way of saving: (constrained layout, savefig options)."""
 
 
 def compared_trials() -> list[Trial]:
@@ -40,15 +47,16 @@ def compared_trials() -> list[Trial]:
     return [t for t in trials if isinstance(t, Trial)]
 
 
-def cpu_seconds(trials: list[Trial], constrained: bool) -> float:
-    """CPU s to build, lay out, draw and save the figure once."""
+def cpu_seconds(trials: list[Trial], constrained: bool, options: dict) -> tuple[float, int]:
+    """CPU s to build, lay out, draw and save the figure once, and the PNG's size in bytes."""
     started = time.process_time()
     figure = trial_figure(trials, ["PMM (true)", "faithful", "improved"], "a title", None)
     if constrained:
         figure.set_layout_engine("constrained")
-    figure.savefig(io.BytesIO(), format="png", dpi=130)
+    png = io.BytesIO()
+    figure.savefig(png, format="png", dpi=130, **options)
     plt.close(figure)
-    return time.process_time() - started
+    return time.process_time() - started, len(png.getvalue())
 
 
 def main() -> None:
@@ -56,15 +64,20 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     args = parser.parse_args()
     trials = compared_trials()
-    cpu_seconds(trials, False)  # fonts and caches loaded before timing
-    times: dict[bool, list[float]] = {False: [], True: []}
+    cpu_seconds(trials, False, {})  # fonts and caches loaded before timing
+    times: dict[str, list[float]] = {way: [] for way in WAYS}
+    sizes: dict[str, int] = {}
     for _ in range(args.repeat):
-        for constrained in (False, True):
-            times[constrained].append(cpu_seconds(trials, constrained))
-    fixed, laid_out = (statistics.median(times[k]) for k in (False, True))
-    print(f"fixed margins:      {fixed:.3f} CPU-s per figure (median of {args.repeat})")
-    print(f"constrained layout: {laid_out:.3f} CPU-s per figure")
-    print(f"ratio: {laid_out / fixed:.2f}x")
+        for way, (constrained, options) in WAYS.items():
+            seconds, sizes[way] = cpu_seconds(trials, constrained, options)
+            times[way].append(seconds)
+    medians = {way: statistics.median(values) for way, values in times.items()}
+    package = next(iter(WAYS))
+    for way, median in medians.items():
+        print(
+            f"{way:38s} {median:.3f} CPU-s per figure (median of {args.repeat}), "
+            f"{sizes[way] / 1024:.0f} KiB, {median / medians[package]:.2f}x the package's"
+        )
 
 
 if __name__ == "__main__":

@@ -239,14 +239,21 @@ def save_figures(fig: Figure, stem: str | Path, formats: Sequence[str] = ("png",
     return paths[0]
 
 
+PNG_OPTIONS: dict[str, Any] = {"pil_kwargs": {"compress_level": 1}}
+"""PNG at zlib level 1 rather than Pillow's 6: a trial figure takes 8-9 % less CPU time to save,
+for a file about 12 % larger (``benchmarks/bench_figures.py``)."""
+
+
 def save_figure(fig: Figure, path: str | Path, close: bool = True) -> None:
     """Save a figure (format from the extension: .png, .svg, .pdf) atomically.
 
-    The figure is closed afterwards (also on failure) unless ``close`` is false.
+    The figure is closed afterwards (also on failure) unless ``close`` is false.  PNG is
+    compressed at zlib level 1 (:data:`PNG_OPTIONS`).
     """
+    options = PNG_OPTIONS if Path(path).suffix.lower() == ".png" else {}
     try:
         with atomic_output(path) as tmp:
-            fig.savefig(tmp, dpi=130)
+            fig.savefig(tmp, dpi=130, **options)
     finally:
         if close:
             plt.close(fig)
