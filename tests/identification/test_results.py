@@ -107,6 +107,20 @@ def test_equation_summary_has_errors_and_collinearity_per_equation(result):
     assert bare["worst"].isna().all() and bare["largest_vif"].isna().all()
 
 
+def test_relative_errors_leave_out_coefficients_without_a_reference():
+    values = dict(mariner().coefficients)
+    values["Nd"] *= 1.05
+    values["Yv"] *= 2.0
+    reference = {**mariner().coefficients, "Xu": 0.0}
+    del reference["Yv"]
+    errors = IdentifiedCoefficients(values, reference=reference).relative_errors_pct()
+    assert "Xu" not in errors and "Yv" not in errors  # zero or no reference: no relative error
+    assert errors["Nd"] == pytest.approx(-5.0)  # Nd < 0: 5 % more negative
+    nonzero = [n for n in COEFFICIENT_NAMES if reference.get(n)]
+    assert list(errors) == nonzero  # the model's order
+    assert all(errors[n] == 0.0 for n in nonzero if n != "Nd")
+
+
 def test_no_reference_and_missing_values():
     values = dict(mariner().coefficients)
     bare = IdentifiedCoefficients(values)
