@@ -33,7 +33,6 @@ import json
 import math
 import shutil
 import textwrap
-import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from importlib import metadata
@@ -46,7 +45,7 @@ from shipid.errors import InputError, positive
 from shipid.executor import Executor, task_key
 from shipid.files import atomic_output, staged_directory
 from shipid.identification import IdentifiedCoefficients
-from shipid.identification.pipeline import IdentifiabilityWarning, Pipeline, RefinementFailed
+from shipid.identification.pipeline import Pipeline, RefinementFailed
 from shipid.identification.regression import build_problem
 from shipid.manoeuvres import Manoeuvre, Turning, ZigZag, paper_training_set
 from shipid.model import Model
@@ -415,9 +414,7 @@ def _run_cell(
     if pipeline.refine is not None:
         pipeline = replace(pipeline, refine=replace(pipeline.refine, max_step=step))
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", IdentifiabilityWarning)
-            result, failed = pipeline.fit(noisy, ship, seed=seed), False
+        result, failed = pipeline.fit(noisy, ship, seed=seed, warn=False), False
     except RefinementFailed as error:  # a refinement simulation diverged: score its start
         result, failed = error.start, True
     row = {"level": level, "seed": seed, "method": pipeline.label, "refinement_failed": failed}

@@ -139,6 +139,9 @@ def test_accelerations_dominated_by_noise_are_warned_about():
         with warnings.catch_warnings():
             warnings.simplefilter("error", IdentifiabilityWarning)
             quiet.fit(list(trials), mariner())
+        with warnings.catch_warnings():  # asked not to warn: no warning filter needed
+            warnings.simplefilter("error", IdentifiabilityWarning)
+            Pipeline("central4", "ols").fit(noisy, mariner(), warn=False)
 
 
 def test_the_noise_share_is_the_noise_variance_over_the_estimated_one():

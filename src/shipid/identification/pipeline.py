@@ -237,6 +237,7 @@ class Pipeline:
         *,
         seed: int = 0,
         progress: Progress | None = None,
+        warn: bool = True,
     ) -> IdentifiedCoefficients:
         """Identify the ship model's coefficients from ``trials`` (SI units, radians).
 
@@ -250,6 +251,11 @@ class Pipeline:
             Seed of a noise-injection remedy given by spec.
         progress : callable(stage, done, total), optional
             Told the work done in the search, the refinement and the bootstrap.
+        warn : bool
+            Warn (:class:`IdentifiabilityWarning`) about trials that determine the coefficients
+            poorly; False for a caller that feeds such trials on purpose and scores the result
+            (the noise study), without touching the process-wide warning filters, which other
+            threads share.
 
         Raises
         ------
@@ -264,8 +270,9 @@ class Pipeline:
         report = progress or _silent
         remedy = self._remedy(seed)
         problem = build_problem(trials, ship, self.derivative, self._speeds(trials))
-        for message in check_identifiable(problem) + check_noise(trials, self.derivative):
-            warnings.warn(message, IdentifiabilityWarning, stacklevel=2)
+        if warn:
+            for message in check_identifiable(problem) + check_noise(trials, self.derivative):
+                warnings.warn(message, IdentifiabilityWarning, stacklevel=2)
         result, C, epsilon = self._regression(problem, ship, remedy, report)
         result = result.with_regression_errors(
             {
