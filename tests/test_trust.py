@@ -80,6 +80,11 @@ def test_flags_are_graded_and_reach_the_json():
     assert flagged.flags() == {"Yv": "above 50 %", "Nr": "above 100 %"}
     assert '"Nr": "above 100 %"' in flagged.to_json()
     assert "regression_rel_std_error_pct" in flagged.to_frame()
+    assert flagged.flag_summary() == [
+        "standard error above 100 % of the value: Nr",
+        "standard error above 50 % of the value: Yv",
+    ]
+    assert result.with_regression_errors({n: 0.0 for n in result.values}).flag_summary() == []
 
 
 def test_outputs_are_written_all_together_or_not_at_all(tmp_path):

@@ -113,6 +113,27 @@ def test_the_report_folder_holds_everything(result, tmp_path):
     assert "tactical_diameter_m" in table and "second_overshoot_deg" in table
 
 
+def test_the_report_says_which_coefficients_the_trials_leave_undetermined(result, tmp_path):
+    """The clean case determines every coefficient; the same case with two standard errors
+    made large names them, in the report and as progress."""
+    report = (write_case(result, tmp_path / "clean") / "report.md").read_text()
+    assert "Every one of the" in report and "rel. std. error" in report
+    values = result.identified.values
+    doubtful = result.identified.with_regression_errors(
+        {name: 0.0 for name in values}
+        | {"Nv": 3 * abs(values["Nv"]), "Yvvv": 0.7 * abs(values["Yvvv"])}
+    )
+    report = (
+        write_case(replace(result, identified=doubtful), tmp_path / "doubtful") / "report.md"
+    ).read_text()
+    assert "Poorly determined by these trials: 2 of the" in report
+    assert (
+        "standard error above 100 % of the value: Nv; standard error above 50 % of the value: Yvvv"
+        in report
+    )
+    assert "| Nv  " in report and "300 %" in report  # the sign-check table's column
+
+
 def test_cli_runs_a_case_file_and_refuses_a_bad_one(case_folder, tmp_path):
     runner = CliRunner()
     bad = case_folder / "bad.toml"

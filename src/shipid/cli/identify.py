@@ -239,8 +239,6 @@ def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None
     summary = result.summary()
     if summary["n_above_10pct"]:
         console.print(f"{summary['n_above_10pct']} coefficient(s) more than 10 % off")
-    flags = result.flags()
-    for level in sorted(set(flags.values()), reverse=True):
-        names = [name for name, flag in flags.items() if flag == level]
-        console.print(f"standard error {level} of the value: {', '.join(names)}")
+    for line in result.flag_summary():
+        console.print(line)
     console.print(f"wrote {out}" + (f" and {table}" if table else ""))

@@ -299,6 +299,18 @@ class IdentifiedCoefficients:
                 flagged[name] = f"above {max(exceeded):g} %"
         return flagged
 
+    def flag_summary(self) -> list[str]:
+        """The :meth:`flags` in words, one line per level from the highest, e.g.
+        ``"standard error above 100 % of the value: Xvv, Yvv"``; empty when none is flagged."""
+        flags = self.flags()
+        lines = []
+        for level in sorted(FLAG_LEVELS_PCT, reverse=True):
+            label = f"above {level:g} %"
+            names = [name for name, flag in flags.items() if flag == label]
+            if names:
+                lines.append(f"standard error {label} of the value: {', '.join(names)}")
+        return lines
+
     def summary(self) -> dict[str, Any]:
         """``median_error_pct`` and ``worst_error_pct`` (absolute relative errors), the
         ``worst`` coefficient's name and ``n_above_10pct``; NaN/None without a reference."""

@@ -306,6 +306,8 @@ def run_case(
         identified = _identify(refiner, case.ship, training, progress)
         assert identified.refinement is not None
         progress(identified.refinement.message)
+    for line in identified.flag_summary():
+        progress(f"poorly determined by the training trials: {line}")
     envelope = StateEnvelope.of(replace(case.ship, coefficients=identified.values), training)
     held_out = [t for s in case.sources if s.name not in case.train for t in trials[s.name]]
     progress(f"predicting {len(held_out)} trials not trained on")

@@ -186,6 +186,7 @@ def case_document(result: CaseResult) -> Document:
         "Physical sign checks (see `shipid.identification.checks`): a failed check is "
         "reported, not corrected."
     )
+    doc.paragraph(_determination_text(result))
     if result.regression_predictions is not None:
         doc.paragraph(_refinement_text(result))
         doc.table(
@@ -343,17 +344,48 @@ def _degrees(value: float) -> str:
 
 
 def _checks_table(result: CaseResult) -> pd.DataFrame:
+    relative = _relative_standard_errors(result)
     return pd.DataFrame(
         [
             {
                 "coefficient": c.name,
                 "identified": c.value,
+                "rel. std. error": _percent(relative.get(c.name)),
                 "expected sign": c.expected,
                 "check": "pass" if c.passed else "**FAIL**",
                 "why": c.meaning,
             }
             for c in result.checks
         ]
+    )
+
+
+def _relative_standard_errors(result: CaseResult) -> dict[str, float]:
+    """Name -> the final estimate's relative standard error (%): the refinement's when it has
+    one, else the regression's."""
+    identified = result.identified
+    if identified.uncertainty is not None:
+        names, errors = identified.uncertainty.names, identified.uncertainty.relative_error_pct
+        return dict(zip(names, map(float, errors), strict=True))
+    regression = identified.diagnostics.get("regression_uncertainty") or {}
+    return {name: float(e) for name, e in regression.get("relative_error_pct", {}).items()}
+
+
+def _percent(value: float | None) -> str:
+    return "—" if value is None or not math.isfinite(value) else f"{value:.3g} %"
+
+
+def _determination_text(result: CaseResult) -> str:
+    """Which coefficients the training trials leave poorly determined (:meth:`flag_summary`)."""
+    lines = result.identified.flag_summary()
+    count = len(result.identified.values)
+    if not lines:
+        return f"Every one of the {count} coefficients has a relative standard error below 50 %."
+    flagged = len(result.identified.flags())
+    return (
+        f"Poorly determined by these trials: {flagged} of the {count} coefficients "
+        f"({'; '.join(lines)}; `coefficients/identified.json`, `flags`).  Their values are "
+        "not to be read as the ship's, and predictions that depend on them are uncertain."
     )
 
 
