@@ -371,3 +371,40 @@ def test_with_the_ship_a_rudder_of_the_wrong_sign_is_refused(tmp_path):
     import_trial(path, fmt)  # without the ship nothing tells which way it should turn
     with pytest.raises(InputError, match=r"run1\.txt: the ship turns away from its rudder"):
         import_trial(path, fmt, starboard_rudder=load_ship("mariner"))
+
+
+def test_spreadsheet_csv_with_decimal_commas_quotes_and_comments(tmp_path):
+    """A European spreadsheet export: ';' between fields, decimal commas, quoted names in its
+    header row, comment lines and a comment footer: the same trial as the plain file."""
+    columns = source_columns(zigzag())
+    names = ";".join(f'"{name}"' for name in columns)
+    path = write_source(tmp_path / "run1.csv", columns, delimiter=";", header=("# exported", names))
+    text = path.read_text().replace(".", ",")
+    lines = text.splitlines()
+    lines.insert(40, "# the log was paused here")
+    (tmp_path / "run1.csv").write_text("\n".join([*lines, "# end of log"]) + "\n")
+    fmt = write_format(
+        tmp_path / "lab.toml",
+        source={
+            "delimiter": ";",
+            "decimal": ",",
+            "comment": "#",
+            "columns": None,
+            "header_row": 2,
+        },
+    )
+    _same(import_trial(tmp_path / "run1.csv", fmt), zigzag())
+
+
+@pytest.mark.parametrize(
+    ("source", "message"),
+    [
+        ({"decimal": ","}, r"source.decimal ',' is also the delimiter"),
+        ({"decimal": "·"}, r"source.decimal must be one of \., ,"),
+        ({"comment": " "}, r"source.comment must be a non-blank text"),
+    ],
+)
+def test_bad_decimal_marks_and_comments_are_named(tmp_path, source, message):
+    fmt = write_format(tmp_path / "lab.toml", source={"delimiter": ",", **source})
+    with pytest.raises(InputError, match=message):
+        import_trial(write_source(tmp_path / "run1.txt", source_columns(zigzag())), fmt)

@@ -66,7 +66,15 @@ FROUDE_EXPONENT: dict[str, float] = {
 """Model-to-full scaling: a value of a kind is multiplied by lambda ** exponent."""
 
 _TABLES: dict[str, tuple[str, ...]] = {
-    "source": ("delimiter", "header_lines", "encoding", "columns", "header_row"),
+    "source": (
+        "delimiter",
+        "header_lines",
+        "encoding",
+        "columns",
+        "header_row",
+        "decimal",
+        "comment",
+    ),
     "columns": CHANNELS,
     "units": CHANNELS,
     "frame": ("velocities", "axes"),
@@ -90,7 +98,9 @@ class Format:
     port, psi and r positive counter-clockwise: y, v, psi, r are negated); ``froude_factor``
     lambda (None: no scaling); ``rebuild_rate`` Hz (None: stamps used as given);
     ``rudder_sign`` ``"model"`` or ``"physical"`` with ``rudder_positive`` the side
-    (``"starboard"`` or ``"port"``) a positive physical angle turns the ship to.
+    (``"starboard"`` or ``"port"``) a positive physical angle turns the ship to; ``decimal``
+    the decimal mark of the numbers (``"."`` or ``","``); ``comment`` the text that starts a
+    line to skip (None: no comment lines).
     """
 
     name: str
@@ -108,6 +118,8 @@ class Format:
     rebuild_rate: float | None = None
     rudder_sign: str = "model"
     rudder_positive: str = "starboard"
+    decimal: str = "."
+    comment: str | None = None
 
     def factor(self, channel: str) -> float:
         """Factor from the source unit of ``channel`` to shipid's SI unit (before scaling)."""
@@ -218,6 +230,8 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
         rudder_positive=_choice(
             rudder, "rudder.positive", ("starboard", "port"), origin, "starboard"
         ),
+        decimal=_decimal(source, origin),
+        comment=_comment(source, origin),
     )
 
 
@@ -295,6 +309,26 @@ def _delimiter(source: dict[str, Any], origin: str) -> str | None:
         return None
     if not value:
         raise InputError(f"{origin}: source.delimiter {value!r} is not a usable delimiter")
+    return value
+
+
+def _decimal(source: dict[str, Any], origin: str) -> str:
+    """The decimal mark, "." or ","; refused when it is also the field delimiter."""
+    mark = _choice(source, "source.decimal", (".", ","), origin, ".")
+    if mark == source.get("delimiter", "whitespace"):
+        raise InputError(
+            f"{origin}: source.decimal {mark!r} is also the delimiter; files with decimal "
+            'commas separate their fields by another character, e.g. delimiter = ";"'
+        )
+    return mark
+
+
+def _comment(source: dict[str, Any], origin: str) -> str | None:
+    if "comment" not in source:
+        return None
+    value = _string(source, "comment", f"{origin}: [source]")
+    if not value.strip():
+        raise InputError(f'{origin}: source.comment must be a non-blank text such as "#"')
     return value
 
 

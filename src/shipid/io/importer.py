@@ -12,6 +12,7 @@ are kept as measured (x, y need not point along the initial heading).
 
 from __future__ import annotations
 
+import csv
 import math
 from collections.abc import Iterable
 from pathlib import Path
@@ -141,9 +142,13 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
     index = {c: names.index(s) for c, s in fmt.columns.items()}
     rows, numbers, stamps = [], [], []
     for number, line in enumerate(lines[fmt.header_lines :], start=fmt.header_lines + 1):
+        if fmt.comment is not None and line.lstrip().startswith(fmt.comment):
+            continue
         fields = _split(line, fmt.delimiter)
         if not any(fields):
             continue
+        if fmt.decimal != ".":
+            fields = [field.replace(fmt.decimal, ".") for field in fields]
         if len(fields) != len(names):
             raise InputError(f"{path}, line {number}: {len(fields)} fields, expected {len(names)}")
         rows.append([_number(fields[j], path, number, names[j]) for j in index.values()])
@@ -178,8 +183,16 @@ def _header(lines: list[str], fmt: Format, path: Path) -> str:
 
 
 def _split(line: str, delimiter: str | None) -> list[str]:
+    """A line's fields: separated by whitespace (``delimiter`` None), or by ``delimiter`` and
+    stripped; a one-character delimiter is read as CSV, so a field in double quotes (as
+    spreadsheets write names) loses its quotes and may hold the delimiter."""
     if delimiter is None:
         return line.split()
+    if len(delimiter) == 1:
+        return [
+            f.strip()
+            for f in next(csv.reader([line], delimiter=delimiter, skipinitialspace=True), [])
+        ]
     return [field.strip() for field in line.split(delimiter)]
 
 
