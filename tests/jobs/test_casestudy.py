@@ -388,3 +388,35 @@ def test_z_up_axes_declared_z_down_are_refused(z_up_case):
     (z_up_case / "z_down_case.toml").write_text(case)
     with pytest.raises(InputError, match=r"turns away from its rudder.*or the axes are z-up"):
         run_case(load_case(z_up_case / "z_down_case.toml"), z_up_case / "data")
+
+
+def test_the_predictions_spread_over_resamples_of_the_training_trials(case_folder, tmp_path):
+    """Clean data of the exact structure: every resample predicts nearly the same, so each
+    range is narrow but not a point (the resamples differ); the report and a CSV show it."""
+    text = (case_folder / "case.toml").read_text() + "bootstrap = 5\n"
+    (case_folder / "spread.toml").write_text(text)
+    result = run_case(load_case(case_folder / "spread.toml"), case_folder / "data")
+    spread = result.spread
+    assert spread is not None and (spread.resamples, spread.failed) == (5, 0)
+    assert set(spread.ranges) == {c.name for c in result.predictions}
+    turn = next(c for c in result.predictions if c.kind == "turning")
+    assert set(spread.ranges[turn.name]) >= {"advance_m", "transfer_m", "tactical_diameter_m"}
+    widths = []
+    for c in result.predictions:
+        for key, (low, high) in spread.ranges[c.name].items():
+            measured = c.metrics[key][0]
+            assert low <= high and high - low < 0.01 * abs(measured)
+            widths.append(high - low)
+    assert max(widths) > 0
+    assert all(count == 0 for count in spread.diverged.values())
+    folder = write_case(result, tmp_path / "out")
+    assert "each prediction's range over bootstrap resamples" in (folder / "report.md").read_text()
+    assert (folder / "tables" / "spread.csv").read_text().count("tactical_diameter_m") == 1
+
+
+@pytest.mark.parametrize("value", ["3", "-1", "true", "'20'", "2.5"])
+def test_bad_bootstrap_counts_are_named(case_folder, value):
+    text = (case_folder / "case.toml").read_text() + f"bootstrap = {value}\n"
+    (case_folder / "bad_spread.toml").write_text(text)
+    with pytest.raises(InputError, match=r"\[identify\]: bootstrap must be 0 .* at least 5"):
+        load_case(case_folder / "bad_spread.toml")

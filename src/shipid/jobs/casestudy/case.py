@@ -18,6 +18,7 @@ runs it.  The packaged ``kvlcc2`` case is the SIMMAN 2008 KVLCC2 free-running te
     derivative = "savgol"                # acceleration estimator
     method = "ols"                       # regression estimator
     models = ["abkowitz-reference", "abkowitz-asymmetric"]  # candidate term sets (optional)
+    bootstrap = 20                       # resamples for the predictions' spread (optional)
     why = "..."                          # the reason for this choice, for the report
 
     [refine]                             # output-error refinement of the regression (optional)
@@ -35,7 +36,9 @@ model).  With more than one, the term set is chosen by leave-one-training-trial-
 Every source not trained on is predicted: each trial from its measured initial state with its
 measured rudder (:func:`shipid.validation.compare_measured`); with a refinement, by the
 regression estimate and by the final one.  The training trials are re-simulated in the same
-way (the fit: how well the model reproduces what it was identified from).
+way (the fit: how well the model reproduces what it was identified from).  ``bootstrap``
+refits the regression on that many resamples of the training trials and reports the spread of
+every prediction (:mod:`shipid.jobs.casestudy.spread`).
 """
 
 from __future__ import annotations
@@ -56,6 +59,7 @@ from shipid.identification.results import IdentifiedCoefficients
 from shipid.io.formats import Format, load_format
 from shipid.io.importer import import_trials
 from shipid.jobs.casestudy.selection import Selection, select_model
+from shipid.jobs.casestudy.spread import MIN_RESAMPLES, Spread, prediction_spread
 from shipid.model import MODELS, Model
 from shipid.ship import Ship, load_ship
 from shipid.trial import Trial
@@ -65,7 +69,7 @@ Progress = Callable[[str], None]
 BUILTIN_CASES: tuple[str, ...] = ("kvlcc2",)
 _KEYS = {"name", "title", "ship", "data", "sources", "identify", "refine", "anchor", "description"}
 _SOURCE_KEYS = {"format", "files", "description"}
-_IDENTIFY_KEYS = {"train", "derivative", "method", "models", "why"}
+_IDENTIFY_KEYS = {"train", "derivative", "method", "models", "why", "bootstrap"}
 _REFINE_KEYS = {
     "segment",
     "continuity",
@@ -108,6 +112,7 @@ class Case:
     anchor: Mapping[str, Any]
     refine: OutputErrorSettings | None = None
     refine_why: str = ""
+    bootstrap: int = 0
 
 
 @dataclass(frozen=True)
@@ -134,6 +139,9 @@ class CaseResult:
     selection : Selection or None
         The term-set selection, when the case lists more than one model; :attr:`case`'s ship
         then has the chosen model.
+    spread : Spread or None
+        The predictions' spread over bootstrap resamples of the training trials
+        (:mod:`~shipid.jobs.casestudy.spread`), when the case asks for it.
     """
 
     case: Case
@@ -145,6 +153,7 @@ class CaseResult:
     fits: list[MeasuredComparison]
     regression_predictions: list[MeasuredComparison] | None = None
     selection: Selection | None = None
+    spread: Spread | None = None
 
     @property
     def training(self) -> list[Trial]:
@@ -198,9 +207,24 @@ def parse_case(text: str, origin: str, folder: Path | None) -> Case:
         method=str(identify.get("method", "ols")),
         models=_models(identify.get("models"), ship, f"{origin} [identify]"),
         why=str(identify.get("why", "")),
+        bootstrap=_bootstrap(identify.get("bootstrap", 0), f"{origin} [identify]"),
         anchor=dict(document.get("anchor", {})),
         **_refine(document.get("refine"), origin),
     )
+
+
+def _bootstrap(value: object, where: str) -> int:
+    """Resamples of the prediction spread: 0 (none) or at least :data:`MIN_RESAMPLES`."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int)
+        or not (value == 0 or value >= MIN_RESAMPLES)
+    ):
+        raise InputError(
+            f"{where}: bootstrap must be 0 (no prediction spread) or a whole number of at "
+            f"least {MIN_RESAMPLES} resamples, got {value!r}"
+        )
+    return value
 
 
 def _models(value: object, ship: Ship, where: str) -> tuple[Model, ...]:
@@ -313,6 +337,15 @@ def run_case(
     progress(f"predicting {len(held_out)} trials not trained on")
     before = None if case.refine is None else _predict(case, regression, held_out, envelope)
     predictions = _predict(case, identified, held_out, envelope)
+    spread = None
+    if case.bootstrap and held_out:
+        spread = prediction_spread(
+            training,
+            lambda drawn: pipeline.fit(drawn, case.ship, warn=False),
+            lambda estimate: _predict(case, estimate, held_out, envelope),
+            case.bootstrap,
+            progress=progress,
+        )
     progress(f"re-simulating the {len(training)} training trials")
     return CaseResult(
         case=case,
@@ -324,6 +357,7 @@ def run_case(
         fits=_predict(case, identified, training, envelope),
         regression_predictions=before,
         selection=selection,
+        spread=spread,
     )
 
 

@@ -28,6 +28,7 @@ from shipid.document import Document
 from shipid.files import staged_directory
 from shipid.jobs.casestudy.case import CaseResult
 from shipid.jobs.casestudy.selection import OVERSHOOTS, Selection
+from shipid.jobs.casestudy.spread import PERCENTILES, Spread
 from shipid.plotting import save_figure
 from shipid.validation import MeasuredComparison
 
@@ -69,6 +70,8 @@ def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path
             folder / "tables" / "predictions.csv", index=False
         )
         comparisons_table(result.fits, length).to_csv(folder / "tables" / "fits.csv", index=False)
+        if result.spread is not None:
+            spread_frame(result.spread).to_csv(folder / "tables" / "spread.csv", index=False)
         if result.selection is not None:
             held_out_table(result.selection).to_csv(
                 folder / "tables" / "selection.csv", index=False
@@ -239,6 +242,12 @@ def _predictions_section(doc: Document, result: CaseResult) -> None:
     doc.table(
         _summary_table(result), "every trial not trained on: measured, predicted and the error"
     )
+    if result.spread is not None:
+        doc.paragraph(_spread_text(result))
+        doc.table(
+            _spread_table(result),
+            "each prediction's range over bootstrap resamples of the training trials",
+        )
     outside = [(c.name, m) for c in result.predictions for m in c.outside_training]
     if outside:
         doc.paragraph(
@@ -405,6 +414,60 @@ def _summary_table(result: CaseResult) -> pd.DataFrame:
                     "heading RMSE (deg)": "—"
                     if c.heading_rmse_deg is None
                     else f"{c.heading_rmse_deg:.2f}",
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def spread_frame(spread: Spread) -> pd.DataFrame:
+    """``tables/spread.csv``: trial, metric, low and high percentile (units of the metric)."""
+    return pd.DataFrame(
+        [
+            {"trial": name, "metric": key, "low": low, "high": high}
+            for name, metrics in spread.ranges.items()
+            for key, (low, high) in metrics.items()
+        ],
+        columns=["trial", "metric", "low", "high"],
+    )
+
+
+def _spread_text(result: CaseResult) -> str:
+    spread = result.spread
+    assert spread is not None
+    low, high = PERCENTILES
+    refused = f", {spread.failed} of them refused by the regression" if spread.failed else ""
+    return (
+        f"**Prediction spread.** The regression refitted on {spread.resamples} bootstrap "
+        f"resamples of the training trials (drawn with replacement{refused}), each predicting "
+        f"every trial above: the {low:g}-{high:g} % range of each predicted metric.  It shows "
+        "how much a prediction depends on which trials trained the model.  A measured value "
+        "outside it is missed by nearly every mix of these trials: the error is a bias (of the "
+        "model, or between the facilities), not chance in which trials were used."
+        + (
+            ""
+            if result.identified.refinement is None
+            else "  It is the regression's spread: the refinement is not repeated per resample."
+        )
+    )
+
+
+def _spread_table(result: CaseResult) -> pd.DataFrame:
+    spread = result.spread
+    assert spread is not None
+    rows = []
+    for c in result.predictions:
+        for key, (low, high) in spread.ranges.get(c.name, {}).items():
+            measured, predicted = c.metrics.get(key, (None, None))
+            inside = measured is not None and low <= measured <= high
+            rows.append(
+                {
+                    "trial": c.name,
+                    "metric": _METRIC_LABELS.get(key, key),
+                    "measured": _display(key, measured),
+                    "predicted": _display(key, predicted),
+                    "range over resamples": f"{_display(key, low)} to {_display(key, high)}",
+                    "measured inside": "yes" if inside else "**no**",
+                    "diverged": spread.diverged.get(c.name, 0),
                 }
             )
     return pd.DataFrame(rows)
