@@ -216,9 +216,9 @@ def parse_case(text: str, origin: str, folder: Path | None) -> Case:
 def _bootstrap(value: object, where: str) -> int:
     """Resamples of the prediction spread: 0 (none) or at least :data:`MIN_RESAMPLES`."""
     if (
-        isinstance(value, bool)
-        or not isinstance(value, int)
-        or not (value == 0 or value >= MIN_RESAMPLES)
+        not isinstance(value, int)
+        or isinstance(value, bool)
+        or (value != 0 and value < MIN_RESAMPLES)
     ):
         raise InputError(
             f"{where}: bootstrap must be 0 (no prediction spread) or a whole number of at "
