@@ -408,3 +408,15 @@ def test_bad_decimal_marks_and_comments_are_named(tmp_path, source, message):
     fmt = write_format(tmp_path / "lab.toml", source={"delimiter": ",", **source})
     with pytest.raises(InputError, match=message):
         import_trial(write_source(tmp_path / "run1.txt", source_columns(zigzag())), fmt)
+
+
+@pytest.mark.parametrize("header_too", [True, False])
+def test_lines_ended_by_a_delimiter_import_as_without(tmp_path, header_too):
+    columns = source_columns(zigzag())
+    header = ("synthetic trial", "\t".join(columns) + ("\t" if header_too else ""))
+    path = write_source(tmp_path / "run1.txt", columns, header=header)
+    lines = path.read_text().splitlines()
+    ended = lines[:2] + [line + "\t" for line in lines[2:]]
+    path.write_text("\n".join(ended) + "\n")
+    fmt = write_format(tmp_path / "lab.toml", source={"columns": None, "header_row": 2})
+    _same(import_trial(path, fmt), zigzag())

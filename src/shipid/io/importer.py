@@ -132,7 +132,7 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
         column, or has a row with the wrong field count or a non-numeric mapped field.
     """
     lines = _decoded_lines(path, fmt)
-    names = fmt.names or tuple(_split(_header(lines, fmt, path), fmt.delimiter))
+    names = fmt.names or _without_trailing_empty(_split(_header(lines, fmt, path), fmt.delimiter))
     missing = [f"{c} = {s!r}" for c, s in fmt.columns.items() if s not in names]
     if missing:
         raise InputError(
@@ -147,6 +147,8 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
         fields = _split(line, fmt.delimiter)
         if not any(fields):
             continue
+        if len(fields) == len(names) + 1:
+            fields = list(_without_trailing_empty(fields))
         if fmt.decimal != ".":
             fields = [field.replace(fmt.decimal, ".") for field in fields]
         if len(fields) != len(names):
@@ -180,6 +182,12 @@ def _header(lines: list[str], fmt: Format, path: Path) -> str:
     if len(lines) < fmt.header_row:
         raise InputError(f"{path}: no header line {fmt.header_row} (the file is too short)")
     return lines[fmt.header_row - 1]
+
+
+def _without_trailing_empty(fields: list[str]) -> tuple[str, ...]:
+    """The fields without an empty last one: a line ended by a delimiter, as many loggers and
+    spreadsheets write."""
+    return tuple(fields[:-1] if fields and not fields[-1] else fields)
 
 
 def _split(line: str, delimiter: str | None) -> list[str]:
