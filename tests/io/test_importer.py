@@ -420,3 +420,30 @@ def test_lines_ended_by_a_delimiter_import_as_without(tmp_path, header_too):
     path.write_text("\n".join(ended) + "\n")
     fmt = write_format(tmp_path / "lab.toml", source={"columns": None, "header_row": 2})
     _same(import_trial(path, fmt), zigzag())
+
+
+def _clock_text(seconds: float) -> str:
+    seconds %= 86400.0
+    hours, rest = divmod(seconds, 3600.0)
+    minutes, rest = divmod(rest, 60.0)
+    return f"{int(hours):02d}:{int(minutes):02d}:{rest:06.3f}"
+
+
+def test_clock_stamps_across_midnight(tmp_path):
+    """A logger's hh:mm:ss.fff stamps, the record passing midnight: the same trial, its time
+    continuous (seconds since the first day's midnight)."""
+    ref = zigzag()
+    start = 86400.0 - 100.0  # 23:58:20, midnight 100 s into the 200 s record
+    path = write_source(tmp_path / "run1.txt", source_columns(ref))
+    lines = path.read_text().splitlines()
+    rows = [line.split("\t") for line in lines[2:]]
+    for row, t in zip(rows, ref.t, strict=True):
+        row[0] = _clock_text(start + t)
+    path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
+    trial = import_trial(path, write_format(tmp_path / "lab.toml", units={"t": "hh:mm:ss"}))
+    np.testing.assert_allclose(trial.t, start + ref.t, atol=1e-6)
+    _same(trial, ref, skip=("t",))
+    rows[7][0] = "23:61:00"
+    path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
+    with pytest.raises(InputError, match=r"line 10: column 'time': '23:61:00' is not a clock"):
+        import_trial(path, tmp_path / "lab.toml")

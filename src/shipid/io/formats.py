@@ -42,8 +42,11 @@ KIND: dict[str, str] = {
 """The physical kind of each channel, which decides its allowed units and Froude scaling."""
 
 _DEG = math.pi / 180.0
+CLOCK = "hh:mm:ss"
+"""The time unit of clock stamps (``hh:mm:ss[.fff]`` or ``mm:ss[.fff]``), read as seconds since
+midnight (a day added at each midnight the record passes)."""
 _UNITS_OF_KIND: dict[str, dict[str, float]] = {
-    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0},
+    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0, CLOCK: 1.0},
     "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3},
     "angle": {"rad": 1.0, "deg": _DEG},
     "speed": {"m/s": 1.0, "knots": 1852 / 3600, "km/h": 1 / 3.6, "cm/s": 1e-2, "mm/s": 1e-3},

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
 from shipid.io.consistency import check_velocity_frame, check_yaw_rate
-from shipid.io.formats import Format, load_format
+from shipid.io.formats import CLOCK, Format, load_format
 from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.trial import Trial
@@ -140,6 +140,7 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
             f"the file has {', '.join(names)}"
         )
     index = {c: names.index(s) for c, s in fmt.columns.items()}
+    readers = [(j, _clock if fmt.units[c] == CLOCK else _number) for c, j in index.items()]
     rows, numbers, stamps = [], [], []
     for number, line in enumerate(lines[fmt.header_lines :], start=fmt.header_lines + 1):
         if fmt.comment is not None and line.lstrip().startswith(fmt.comment):
@@ -153,13 +154,16 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
             fields = [field.replace(fmt.decimal, ".") for field in fields]
         if len(fields) != len(names):
             raise InputError(f"{path}, line {number}: {len(fields)} fields, expected {len(names)}")
-        rows.append([_number(fields[j], path, number, names[j]) for j in index.values()])
+        rows.append([read(fields[j], path, number, names[j]) for j, read in readers])
         numbers.append(number)
         stamps.append(fields[index["t"]])
     if not rows:
         raise InputError(f"{path}: no data rows after {fmt.header_lines} header line(s)")
     table = np.array(rows)
-    return {c: table[:, k] for k, c in enumerate(index)}, np.array(numbers), stamps
+    channels = {c: table[:, k] for k, c in enumerate(index)}
+    if fmt.units["t"] == CLOCK:
+        channels["t"] = _past_midnight(channels["t"])
+    return channels, np.array(numbers), stamps
 
 
 def _decoded_lines(path: Path, fmt: Format) -> list[str]:
@@ -212,6 +216,32 @@ def _number(text: str, path: Path, line: int, column: str) -> float:
     if not math.isfinite(value):
         raise InputError(f"{path}, line {line}: column {column!r}: {text!r} is not a number")
     return value
+
+
+def _clock(text: str, path: Path, line: int, column: str) -> float:
+    """Seconds since midnight of a clock stamp ``hh:mm:ss[.fff]`` (or ``mm:ss[.fff]``)."""
+    try:
+        parts = [float(part) for part in text.split(":")]
+    except ValueError:
+        parts = []
+    if (
+        len(parts) not in (2, 3)
+        or not all(math.isfinite(p) and p >= 0 for p in parts)
+        or any(p >= 60 for p in parts[1:])
+    ):
+        raise InputError(
+            f"{path}, line {line}: column {column!r}: {text!r} is not a clock time hh:mm:ss"
+        )
+    seconds = 0.0
+    for part in parts:
+        seconds = 60 * seconds + part
+    return seconds
+
+
+def _past_midnight(t: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Clock seconds made continuous across midnight: a fall of more than 12 h adds a day."""
+    days = np.concatenate([[0], np.cumsum(np.diff(t) < -43200.0)])
+    return t + 86400.0 * days
 
 
 def _time(
