@@ -2,7 +2,10 @@
 
 import dataclasses
 import math
+import multiprocessing
+import warnings
 
+import numba
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -264,3 +267,22 @@ def test_reference_speed_scaling_matches_an_independent_numpy_model(mariner):
     np.testing.assert_allclose(trial.u - U0, ref.y[0], atol=1e-6)
     # and the scaling matters: the instantaneous model turns differently
     assert np.max(np.abs(simulate(mariner, turn, duration=150, rate=1).psi - trial.psi)) > 1e-3
+
+
+def _simulate_a_batch(ship) -> None:
+    simulate(ship, [ZigZag(math.radians(10), math.radians(10))] * 2, duration=20, rate=2)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="batches run on one thread")
+def test_a_forked_child_simulates_batches_after_its_parent(mariner):
+    """The batch thread pool is per process: a child forked after its parent simulated a batch
+    starts its own (the parent's threads do not survive a fork) instead of waiting forever."""
+    _simulate_a_batch(mariner)
+    child = multiprocessing.get_context("fork").Process(target=_simulate_a_batch, args=(mariner,))
+    with warnings.catch_warnings():  # Python 3.12+ warns of forking a threaded process: the point
+        warnings.filterwarnings("ignore", "This process .* is multi-threaded", DeprecationWarning)
+        child.start()
+    child.join(timeout=60)
+    if child.is_alive():
+        child.kill()
+    assert child.exitcode == 0

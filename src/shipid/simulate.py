@@ -12,6 +12,7 @@ heading curve of the step), so results do not depend on where the steps fall.  A
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -367,8 +368,12 @@ def _run_batch(run: Callable[[int], None], size: int) -> None:
 @cache
 def _thread_pool(workers: int) -> ThreadPoolExecutor:
     """One pool per size, kept for the process: a refinement simulates hundreds of small
-    batches, and would otherwise start and join threads for each."""
+    batches, and would otherwise start and join threads for each.  A forked child forgets the
+    parent's pools (their threads do not survive the fork) and starts its own."""
     return ThreadPoolExecutor(workers, thread_name_prefix="shipid-simulate")
+
+
+os.register_at_fork(after_in_child=_thread_pool.cache_clear)
 
 
 def _to_trial(time: NDArray[np.float64], samples: NDArray[np.float64], name: str) -> Trial:
