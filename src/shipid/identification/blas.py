@@ -3,9 +3,9 @@
 Thin QRs, SVDs and solves of a few dozen columns gain nothing from BLAS threads and run many
 times slower when those threads compete with other work on a busy machine; one thread also keeps
 results bit-for-bit reproducible.  threadpoolctl's ``threadpool_limits`` scans every loaded
-shared library at each call (1-10 ms, called hundreds of times by a reproduction), so the scan is
-done once, by one :class:`threadpoolctl.ThreadpoolController`, after numpy's and scipy's BLAS
-libraries are both loaded.
+shared library at each call, and a reproduction makes many, so the scan is done once, by one
+:class:`threadpoolctl.ThreadpoolController`, after numpy's and scipy's BLAS libraries are both
+loaded (``benchmarks/bench_blas_limit.py``: 1.7 ms against 0.02 ms per limit, idle machine).
 """
 
 from __future__ import annotations
