@@ -281,20 +281,27 @@ class IdentifiedCoefficients:
         regression = {"standard_error": dict(standard_errors), "relative_error_pct": relative}
         return replace(self, diagnostics={**self.diagnostics, "regression_uncertainty": regression})
 
-    def flags(self) -> dict[str, str]:
-        """Name -> ``"above 50 %"`` / ``"above 100 %"`` for every coefficient whose relative
-        standard error (the larger of the regression's and the refinement's) exceeds a level
-        of :data:`FLAG_LEVELS_PCT`; coefficients without a standard error are not flagged."""
+    def relative_standard_errors(self) -> dict[str, float]:
+        """Name -> relative standard error (%), the larger of the regression's and the
+        refinement's, for every coefficient that has one, in the model's order."""
         sources = [self.diagnostics.get("regression_uncertainty", {}).get("relative_error_pct", {})]
         if self.uncertainty is not None:
             relative = self.uncertainty.relative_error_pct
             sources.append(dict(zip(self.uncertainty.names, map(float, relative), strict=True)))
-        flagged = {}
+        errors = {}
         for name in self.model.coefficient_names:
             known = [float(source[name]) for source in sources if source.get(name) is not None]
-            if not known:
-                continue
-            exceeded = [level for level in FLAG_LEVELS_PCT if max(known) > level]
+            if known:
+                errors[name] = max(known)
+        return errors
+
+    def flags(self) -> dict[str, str]:
+        """Name -> ``"above 50 %"`` / ``"above 100 %"`` for every coefficient whose
+        :meth:`relative_standard_errors` exceeds a level of :data:`FLAG_LEVELS_PCT`;
+        coefficients without a standard error are not flagged."""
+        flagged = {}
+        for name, error in self.relative_standard_errors().items():
+            exceeded = [level for level in FLAG_LEVELS_PCT if error > level]
             if exceeded:
                 flagged[name] = f"above {max(exceeded):g} %"
         return flagged

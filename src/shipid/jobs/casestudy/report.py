@@ -353,7 +353,7 @@ def _degrees(value: float) -> str:
 
 
 def _checks_table(result: CaseResult) -> pd.DataFrame:
-    relative = _relative_standard_errors(result)
+    relative = result.identified.relative_standard_errors()
     return pd.DataFrame(
         [
             {
@@ -367,17 +367,6 @@ def _checks_table(result: CaseResult) -> pd.DataFrame:
             for c in result.checks
         ]
     )
-
-
-def _relative_standard_errors(result: CaseResult) -> dict[str, float]:
-    """Name -> the final estimate's relative standard error (%): the refinement's when it has
-    one, else the regression's."""
-    identified = result.identified
-    if identified.uncertainty is not None:
-        names, errors = identified.uncertainty.names, identified.uncertainty.relative_error_pct
-        return dict(zip(names, map(float, errors), strict=True))
-    regression = identified.diagnostics.get("regression_uncertainty") or {}
-    return {name: float(e) for name, e in regression.get("relative_error_pct", {}).items()}
 
 
 def _percent(value: float | None) -> str:
