@@ -1,4 +1,5 @@
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -6,7 +7,7 @@ import pytest
 from shipid import Turning, ZigZag
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
-from shipid.validation import compare_measured, validate
+from shipid.validation import compare_measured, find_repeats, validate
 
 
 def test_reference_coefficients_validate_perfectly(mariner):
@@ -59,3 +60,44 @@ def test_where_a_record_and_its_replay_reversed_the_rudder_is_compared(mariner):
     assert measured_second + measured_third == pytest.approx(20.0, abs=0.15)
     assert replayed_third == pytest.approx(replayed_second, abs=0.15)
     assert other.errors[third] < -3.0
+
+
+def test_records_of_the_same_manoeuvre_are_paired_and_their_difference_measured(mariner):
+    """A 10/10 zig-zag and a turn of a slightly different ship (another facility's model) repeat
+    the record's manoeuvres; a 20/20, a port-first 10/10 and a 10/10 20 % faster do not."""
+    other_ship = mariner.with_coefficients({"Nr": 0.9 * mariner.coefficients["Nr"]})
+    faster = replace(mariner, U0=1.2 * mariner.U0)
+    zigzag = ZigZag(math.radians(10), math.radians(10), execute_time=10)
+    turn = Turning(math.radians(35), "starboard", execute_time=10)
+    records = simulate(mariner, [zigzag, turn], duration=400, rate=4)
+    candidates = [
+        *simulate(other_ship, [zigzag, turn], duration=400, rate=4),
+        *simulate(
+            mariner,
+            [
+                ZigZag(math.radians(20), math.radians(20), execute_time=10),
+                ZigZag(math.radians(10), math.radians(10), "port", 10),
+            ],
+            duration=400,
+            rate=4,
+        ),
+        simulate(faster, zigzag, duration=400, rate=4),
+    ]
+    coefficients = mariner.coefficient_vector()
+    measured = compare_measured(mariner, coefficients, records)
+    others = compare_measured(mariner, coefficients, candidates)
+    repeats = find_repeats(measured, others, mariner.L)
+    assert [(r.record.kind, r.repeat is others[0] or r.repeat is others[1]) for r in repeats] == [
+        ("zigzag", True),
+        ("turning", True),
+    ]
+    zz, tc = repeats
+    second = "second_overshoot_deg"
+    assert zz.differences[second] == pytest.approx(
+        others[0].metrics[second][0] - measured[0].metrics[second][0]
+    )
+    assert abs(zz.differences[second]) > 0.1
+    advance, repeat_advance = measured[1].metrics["advance_m"][0], others[1].metrics["advance_m"][0]
+    assert tc.differences["advance_pct"] == pytest.approx(
+        100 * (repeat_advance - advance) / advance
+    )

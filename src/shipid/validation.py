@@ -369,6 +369,91 @@ def _errors(
     return errors
 
 
+REPEAT_ANGLE_TOLERANCE = 0.1
+"""Relative tolerance (at least 1 deg) on the rudder and check angles of two records of one
+manoeuvre: helmsmen and the reconstruction of a command channel round them differently."""
+
+REPEAT_SPEED_TOLERANCE = 0.05
+"""Relative tolerance on the approach speeds of two records of one manoeuvre."""
+
+
+@dataclass(frozen=True)
+class Repeat:
+    """A predicted record and a training record of the same manoeuvre (:func:`find_repeats`).
+
+    Attributes
+    ----------
+    record, repeat : MeasuredComparison
+        The trial predicted and the training trial of the same manoeuvre, each with its
+        prediction (re-simulation) by the identified model.
+    differences : dict
+        The repeat's measured metrics minus the record's, keyed and in the units of
+        :attr:`MeasuredComparison.errors`: the error of a model that reproduced the repeat
+        exactly, when it predicts the record.
+    """
+
+    record: MeasuredComparison
+    repeat: MeasuredComparison
+    differences: dict[str, float]
+
+
+def find_repeats(
+    records: Sequence[MeasuredComparison],
+    candidates: Sequence[MeasuredComparison],
+    length: float,
+) -> list[Repeat]:
+    """Every pair of a record and a candidate of the same manoeuvre: the same kind, first side,
+    rudder and check angle (within :data:`REPEAT_ANGLE_TOLERANCE`) and approach speed (within
+    :data:`REPEAT_SPEED_TOLERANCE`).  ``length`` is the ship's L, m.
+
+    Two facilities' (or two runs') records of one manoeuvre differ; their difference is the
+    floor below which no model fitted to one record can predict the other.
+    """
+    nominal = {id(c): _nominal(c) for c in [*records, *candidates]}
+    return [
+        Repeat(record, repeat, _errors(_paired(record, repeat), record.kind, length))
+        for record in records
+        for repeat in candidates
+        if _same_nominal(nominal[id(record)], nominal[id(repeat)])
+    ]
+
+
+def _nominal(c: MeasuredComparison) -> tuple[str, str, float, float, float]:
+    """(kind, first side, rudder angle deg, check angle deg (0 for a turn), approach m/s)."""
+    speed = approach_speed(c.measured)
+    if c.kind == "zigzag":
+        zz = zigzag_metrics(c.measured)
+        return (c.kind, zz.first_execute, zz.rudder_deg, zz.heading_deg, speed)
+    stop = _turn_end(c.measured)
+    turn = turning_metrics(_head(c.measured, len(c.measured) if stop is None else stop))
+    return (c.kind, turn.side, turn.rudder_deg, 0.0, speed)
+
+
+def _same_nominal(
+    a: tuple[str, str, float, float, float], b: tuple[str, str, float, float, float]
+) -> bool:
+    def close(x: float, y: float, tolerance: float, floor: float) -> bool:
+        return abs(x - y) <= max(floor, tolerance * max(abs(x), abs(y)))
+
+    return (
+        a[:2] == b[:2]
+        and close(a[2], b[2], REPEAT_ANGLE_TOLERANCE, 1.0)
+        and close(a[3], b[3], REPEAT_ANGLE_TOLERANCE, 1.0)
+        and close(a[4], b[4], REPEAT_SPEED_TOLERANCE, 0.0)
+    )
+
+
+def _paired(
+    record: MeasuredComparison, repeat: MeasuredComparison
+) -> dict[str, tuple[float | None, float | None]]:
+    """``{metric: (record's measured, repeat's measured)}`` of the metrics both have."""
+    return {
+        key: (value, repeat.metrics[key][0])
+        for key, (value, _) in record.metrics.items()
+        if key in repeat.metrics
+    }
+
+
 @dataclass(frozen=True)
 class StateEnvelope:
     """The range of primed states (u', v', r', delta) the training trials covered.

@@ -8,6 +8,7 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
@@ -19,6 +20,7 @@ from shipid.jobs.casestudy.selection import select_model
 from shipid.manoeuvres import Turning, ZigZag
 from shipid.ship import load_ship
 from shipid.simulate import simulate
+from shipid.validation import find_repeats
 from support import (
     KVLCC2_DATA,
     asymmetric_mariner,
@@ -111,6 +113,21 @@ def test_the_report_folder_holds_everything(result, tmp_path):
     assert len(list((folder / "trials" / "train").glob("*.csv"))) == 4
     table = (folder / "tables" / "predictions.csv").read_text()
     assert "tactical_diameter_m" in table and "second_overshoot_deg" in table
+    assert result.repeats == [] and not (folder / "tables" / "repeats.csv").exists()
+
+
+def test_a_predicted_trial_repeating_a_training_trial_is_compared_with_it(result, tmp_path):
+    """No predicted trial of the simulated case repeats a training one; the first training
+    trial, taken as predicted, repeats itself alone, with no difference."""
+    first = result.fits[0]
+    repeats = find_repeats([first], result.fits, result.case.ship.L)
+    assert [(r.record, r.repeat) for r in repeats] == [(first, first)]
+    folder = write_case(replace(result, repeats=repeats), tmp_path / "out")
+    assert "The same manoeuvre, measured twice" in (folder / "report.md").read_text()
+    table = pd.read_csv(folder / "tables" / "repeats.csv")
+    assert set(table["metric"]) >= {"first_overshoot_deg", "second_overshoot_deg"}
+    assert (table["difference"] == 0).all()
+    assert (table["repeat_fit_error"] == table["prediction_error"]).all()
 
 
 def test_the_report_says_which_coefficients_the_trials_leave_undetermined(result, tmp_path):
@@ -193,6 +210,10 @@ def test_kvlcc2_case_predicts_the_marin_turns_without_divergence():
         assert abs(turn.errors["speed_loss_pp"]) < 5
     assert all(abs(c.errors["first_overshoot_deg"]) < 1.5 for c in zigzags)
     assert np.isfinite([c.heading_rmse_deg for c in result.predictions]).all()
+    assert {(r.record.name, r.repeat.name) for r in result.repeats} == {  # the 10/10s
+        ("MARIN_FREE_KVLCC2_zz_-10_m", "HSVA_CPMC_KVLCC2_Z_10_10_S"),
+        ("MARIN_FREE_KVLCC2_zz_10_m", "HSVA_CPMC_KVLCC2_Z_10_10_P"),
+    }
 
 
 @pytest.mark.long

@@ -46,7 +46,7 @@ from __future__ import annotations
 import tomllib
 import warnings
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -63,7 +63,13 @@ from shipid.jobs.casestudy.spread import MIN_RESAMPLES, Spread, prediction_sprea
 from shipid.model import MODELS, Model
 from shipid.ship import Ship, load_ship
 from shipid.trial import Trial
-from shipid.validation import MeasuredComparison, StateEnvelope, compare_measured
+from shipid.validation import (
+    MeasuredComparison,
+    Repeat,
+    StateEnvelope,
+    compare_measured,
+    find_repeats,
+)
 
 Progress = Callable[[str], None]
 BUILTIN_CASES: tuple[str, ...] = ("kvlcc2",)
@@ -142,6 +148,9 @@ class CaseResult:
     spread : Spread or None
         The predictions' spread over bootstrap resamples of the training trials
         (:mod:`~shipid.jobs.casestudy.spread`), when the case asks for it.
+    repeats : list of Repeat
+        Each predicted trial paired with every training trial of the same manoeuvre
+        (:func:`~shipid.validation.find_repeats`): how far two records of it lie apart.
     """
 
     case: Case
@@ -154,6 +163,7 @@ class CaseResult:
     regression_predictions: list[MeasuredComparison] | None = None
     selection: Selection | None = None
     spread: Spread | None = None
+    repeats: list[Repeat] = field(default_factory=list)
 
     @property
     def training(self) -> list[Trial]:
@@ -347,6 +357,7 @@ def run_case(
             progress=progress,
         )
     progress(f"re-simulating the {len(training)} training trials")
+    fits = _predict(case, identified, training, envelope)
     return CaseResult(
         case=case,
         trials=trials,
@@ -354,10 +365,11 @@ def run_case(
         checks=physical_checks(identified.values, case.ship.starboard_rudder_sign()),
         envelope=envelope,
         predictions=predictions,
-        fits=_predict(case, identified, training, envelope),
+        fits=fits,
         regression_predictions=before,
         selection=selection,
         spread=spread,
+        repeats=find_repeats(predictions, fits, case.ship.L),
     )
 
 

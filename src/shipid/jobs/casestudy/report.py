@@ -7,6 +7,7 @@ Writes, under the chosen folder::
     tables/predictions.csv          every predicted trial: metrics measured, predicted, errors
     tables/fits.csv                 the same for every training trial, re-simulated
     tables/selection.csv            the term-set selection's held-out predictions (if any)
+    tables/repeats.csv              predicted trials against training trials of the same manoeuvre
     figures/<trial>.png             measured against predicted, one figure per trial
     figures/training/<trial>.png    measured against re-simulated, one per training trial
     trials/<source>/<trial>.csv     the imported trials (shipid's trial format)
@@ -30,7 +31,7 @@ from shipid.jobs.casestudy.case import CaseResult
 from shipid.jobs.casestudy.selection import OVERSHOOTS, Selection
 from shipid.jobs.casestudy.spread import PERCENTILES, Spread
 from shipid.plotting import save_figure
-from shipid.validation import MeasuredComparison
+from shipid.validation import MeasuredComparison, Repeat
 
 _METRIC_LABELS = {
     "advance_m": "advance",
@@ -70,6 +71,8 @@ def write_case(result: CaseResult, out: str | Path, force: bool = False) -> Path
             folder / "tables" / "predictions.csv", index=False
         )
         comparisons_table(result.fits, length).to_csv(folder / "tables" / "fits.csv", index=False)
+        if result.repeats:
+            repeats_frame(result.repeats).to_csv(folder / "tables" / "repeats.csv", index=False)
         if result.spread is not None:
             spread_frame(result.spread).to_csv(folder / "tables" / "spread.csv", index=False)
         if result.selection is not None:
@@ -105,7 +108,7 @@ def comparisons_table(comparisons: list[MeasuredComparison], length: float) -> p
                     "metric": key,
                     "measured": measured,
                     "predicted": predicted,
-                    "error": _error(c, key),
+                    "error": _error(c.errors, key),
                     "error_unit": _error_unit(key),
                     "error_L": c.errors.get(f"{key.removesuffix('_m')}_L")
                     if key.endswith("_m")
@@ -118,12 +121,13 @@ def comparisons_table(comparisons: list[MeasuredComparison], length: float) -> p
     return pd.DataFrame(rows)
 
 
-def _error(c: MeasuredComparison, key: str) -> float | None:
+def _error(errors: dict[str, float], key: str) -> float | None:
+    """The error of metric ``key`` in ``errors`` (:attr:`MeasuredComparison.errors`' keys)."""
     if key.endswith("_m"):
-        return c.errors.get(f"{key.removesuffix('_m')}_pct")
+        return errors.get(f"{key.removesuffix('_m')}_pct")
     if key == "speed_loss":
-        return c.errors.get("speed_loss_pp")
-    return c.errors.get(key)
+        return errors.get("speed_loss_pp")
+    return errors.get(key)
 
 
 def _error_unit(key: str) -> str:
@@ -242,6 +246,12 @@ def _predictions_section(doc: Document, result: CaseResult) -> None:
     doc.table(
         _summary_table(result), "every trial not trained on: measured, predicted and the error"
     )
+    if result.repeats:
+        doc.paragraph(_repeats_text(result.repeats))
+        doc.table(
+            _repeats_table(result.repeats),
+            "predicted trials against training trials of the same manoeuvre, both measured",
+        )
     if result.spread is not None:
         doc.paragraph(_spread_text(result))
         doc.table(
@@ -260,7 +270,7 @@ def _predictions_section(doc: Document, result: CaseResult) -> None:
 def _fit_table(fits: list[MeasuredComparison]) -> pd.DataFrame:
     rows = []
     for c in fits:
-        errors = {key: _error(c, key) for key in c.metrics}
+        errors = {key: _error(c.errors, key) for key in c.metrics}
         listed = "; ".join(
             f"{_METRIC_LABELS.get(key, key)} {error:+.2f} {_short_unit(key)}"
             for key, error in errors.items()
@@ -391,7 +401,7 @@ def _summary_table(result: CaseResult) -> pd.DataFrame:
     rows = []
     for c in result.predictions:
         for key, (measured, predicted) in c.metrics.items():
-            error = _error(c, key)
+            error = _error(c.errors, key)
             rows.append(
                 {
                     "trial": c.name,
@@ -403,6 +413,80 @@ def _summary_table(result: CaseResult) -> pd.DataFrame:
                     "heading RMSE (deg)": "—"
                     if c.heading_rmse_deg is None
                     else f"{c.heading_rmse_deg:.2f}",
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def repeats_frame(repeats: list[Repeat]) -> pd.DataFrame:
+    """``tables/repeats.csv``: one row per metric of each repeat pair; errors and the
+    difference in the units of ``error_unit``."""
+    rows = []
+    for pair in repeats:
+        for key, difference in _differences(pair):
+            rows.append(
+                {
+                    "trial": pair.record.name,
+                    "repeat": pair.repeat.name,
+                    "metric": key,
+                    "measured": pair.record.metrics[key][0],
+                    "repeat_measured": pair.repeat.metrics[key][0],
+                    "difference": difference,
+                    "repeat_fit_error": _error(pair.repeat.errors, key),
+                    "prediction_error": _error(pair.record.errors, key),
+                    "error_unit": _error_unit(key),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _differences(pair: Repeat) -> list[tuple[str, float]]:
+    """(metric, repeat minus record) of every metric the pair shares, in the error's unit."""
+    return [
+        (key, value)
+        for key in pair.record.metrics
+        if (value := _error(pair.differences, key)) is not None
+    ]
+
+
+def _repeats_text(repeats: list[Repeat]) -> str:
+    largest = max(
+        ((abs(d), key, pair) for pair in repeats for key, d in _differences(pair)),
+        key=lambda item: item[0],
+    )
+    size, key, pair = largest
+    return (
+        "**The same manoeuvre, measured twice.** Some trials not trained on repeat a "
+        "manoeuvre of the training trials (the same kind, first side, rudder and check angle "
+        "and approach speed).  Their measured metrics differ: a model that reproduced the "
+        "training record exactly would make the difference's error on the predicted one, so "
+        "no prediction can be expected closer than the two records agree.  Where the "
+        "prediction's error is about the model's error on the training record plus the "
+        "records' difference, the model errs on the predicted trial as on its training "
+        "record, shifted by how the two records differ.  The largest difference: "
+        f"{size:.2f} {_short_unit(key)} in the "
+        f"{_METRIC_LABELS.get(key, key)} of {pair.record.name} and {pair.repeat.name}."
+    )
+
+
+def _repeats_table(repeats: list[Repeat]) -> pd.DataFrame:
+    rows = []
+    for pair in repeats:
+        for key, difference in _differences(pair):
+            fit, prediction = _error(pair.repeat.errors, key), _error(pair.record.errors, key)
+            unit = _short_unit(key)
+            rows.append(
+                {
+                    "trial predicted": pair.record.name,
+                    "training trial": pair.repeat.name,
+                    "metric": _METRIC_LABELS.get(key, key),
+                    "measured, predicted trial": _display(key, pair.record.metrics[key][0]),
+                    "measured, training trial": _display(key, pair.repeat.metrics[key][0]),
+                    "difference (training - predicted)": f"{difference:+.2f} {unit}",
+                    "model's error on the training trial": (
+                        "—" if fit is None else f"{fit:+.2f} {unit}"
+                    ),
+                    "prediction error": "—" if prediction is None else f"{prediction:+.2f} {unit}",
                 }
             )
     return pd.DataFrame(rows)
