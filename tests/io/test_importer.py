@@ -7,10 +7,12 @@ import math
 import warnings
 
 import numpy as np
+import pymap3d
 import pytest
 
 from shipid.errors import InputError
 from shipid.io import TrialConsistencyWarning, import_trial, import_trials
+from shipid.io.importer import north_east
 from shipid.ship import load_ship
 from shipid.trial import COLUMNS, Trial
 from support import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
@@ -447,3 +449,80 @@ def test_clock_stamps_across_midnight(tmp_path):
     path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
     with pytest.raises(InputError, match=r"line 10: column 'time': '23:61:00' is not a clock"):
         import_trial(path, tmp_path / "lab.toml")
+
+
+WGS84_A, WGS84_E2 = 6378137.0, 6.69437999014e-3  # semi-major axis (m), first eccentricity^2
+GEODETIC_NAMES = ["LAT", "LON", *(n for n in SOURCE_NAMES if n not in ("X", "Y"))]
+
+
+def _geodetic_columns(ref: Trial, axes: str) -> dict[str, np.ndarray]:
+    """``ref``'s channels with its track as latitude and longitude (deg) about 57.7 N 11.9 E;
+    in z-up axes the other channels of y, v, psi, r are negated."""
+    columns = source_columns(ref)
+    lat, lon, _ = pymap3d.ned2geodetic(
+        columns.pop("X") - ref.x[0], columns.pop("Y") - ref.y[0], 0.0, 57.7, 11.9, 0.0
+    )
+    if axes == "z-up":
+        for name in ("VV", "HDG", "R"):
+            columns[name] = -columns[name]
+    return {"LAT": lat, "LON": lon} | columns
+
+
+@pytest.mark.parametrize("axes", ["z-down", "z-up"])
+def test_latitude_and_longitude_become_north_and_east_of_the_first_fix(tmp_path, axes):
+    ref = zigzag()
+    trial = _import(
+        tmp_path,
+        _geodetic_columns(ref, axes),
+        source={"columns": GEODETIC_NAMES},
+        columns={"x": None, "y": None, "lat": "LAT", "lon": "LON"},
+        units={"x": None, "y": None, "lat": "deg", "lon": "deg"},
+        frame={"axes": axes},
+    )
+    np.testing.assert_allclose(trial.x, ref.x - ref.x[0], atol=1e-3)
+    np.testing.assert_allclose(trial.y, ref.y - ref.y[0], atol=1e-3)
+    _same(trial, ref, skip=("x", "y"))
+
+
+def test_north_and_east_follow_the_ellipsoids_radii_of_curvature():
+    """1 km along a meridian and along a parallel at 57.7 deg N: the meridional radius M and
+    the prime-vertical radius N (WGS84) give the arcs; in the tangent plane the parallel curves
+    north by d^2 tan(lat) / (2 N), 0.124 m."""
+    lat0 = math.radians(57.7)
+    w = 1 - WGS84_E2 * math.sin(lat0) ** 2
+    meridional, prime_vertical = WGS84_A * (1 - WGS84_E2) / w**1.5, WGS84_A / w**0.5
+    lat = np.array([lat0, lat0 + 1000 / meridional, lat0])
+    lon = np.array([0.2, 0.2, 0.2 + 1000 / (prime_vertical * math.cos(lat0))])
+    north, east = north_east(lat, lon, "test")
+    curving = 1000**2 * math.tan(lat0) / (2 * prime_vertical)
+    np.testing.assert_allclose(north, [0.0, 1000.0, curving], atol=1e-3)
+    np.testing.assert_allclose(east, [0.0, 0.0, 1000.0], atol=1e-3)
+
+
+def test_bad_geodetic_positions_are_named(tmp_path):
+    columns = _geodetic_columns(zigzag(), "z-down")
+    names = {"columns": GEODETIC_NAMES}
+    with pytest.raises(InputError, match="maps both x, y and lat, lon"):
+        _import(
+            tmp_path,
+            columns,
+            source=names,
+            columns={"lat": "LAT", "lon": "LON"},
+            units={"lat": "deg", "lon": "deg"},
+        )
+    with pytest.raises(InputError, match=r"lacks channel\(s\) lon"):
+        _import(
+            tmp_path,
+            columns,
+            source=names,
+            columns={"x": None, "y": None, "lat": "LAT"},
+            units={"x": None, "y": None, "lat": "deg"},
+        )
+    with pytest.raises(InputError, match=r"column .lat. is 3305\.97 deg at row 0, beyond \+-90"):
+        _import(
+            tmp_path,
+            columns,
+            source=names,
+            columns={"x": None, "y": None, "lat": "LAT", "lon": "LON"},
+            units={"x": None, "y": None, "lat": "rad", "lon": "rad"},
+        )

@@ -1,11 +1,11 @@
 """Format files: a TOML description of one source of measured trials (see docs/importing.md).
 
 A format file has the tables ``[source]`` (how to read the text), ``[columns]`` (shipid channel
-= source column name), ``[units]`` (unit of every mapped channel), ``[frame]`` (velocities
-body- or earth-fixed, required when u, v are mapped; axes z-down or z-up) and optionally
-``[scale]`` (model-to-full Froude factor), ``[time]`` (rebuild rounded time stamps at a known
-rate) and ``[rudder]`` (sign convention of the rudder channels).  Anything unknown is rejected
-with an error naming it and the format file.
+= source column name; positions as x, y or as lat, lon), ``[units]`` (unit of every mapped
+channel), ``[frame]`` (velocities body- or earth-fixed, required when u, v are mapped; axes
+z-down or z-up) and optionally ``[scale]`` (model-to-full Froude factor), ``[time]`` (rebuild
+rounded time stamps at a known rate) and ``[rudder]`` (sign convention of the rudder channels).
+Anything unknown is rejected with an error naming it and the format file.
 """
 
 from __future__ import annotations
@@ -21,17 +21,24 @@ from typing import Any
 from shipid.errors import InputError, positive
 
 REQUIRED_CHANNELS: tuple[str, ...] = ("t", "x", "y", "psi", "delta")
+GEODETIC_CHANNELS: tuple[str, str] = ("lat", "lon")
+"""Latitude and longitude (WGS84), which a source may give instead of x, y: converted at import
+to north and east of the first fix (:func:`shipid.io.importer.north_east`)."""
 ESTIMABLE_CHANNELS: tuple[str, ...] = ("u", "v", "r")
 """Channels a source may lack (u and v together): estimated at import by the kinematic
 smoother (:func:`shipid.identification.state_estimation.estimate_motion`)."""
 OPTIONAL_CHANNELS: tuple[str, ...] = ("delta_c", "n")
-CHANNELS: tuple[str, ...] = REQUIRED_CHANNELS + ESTIMABLE_CHANNELS + OPTIONAL_CHANNELS
+CHANNELS: tuple[str, ...] = (
+    REQUIRED_CHANNELS + GEODETIC_CHANNELS + ESTIMABLE_CHANNELS + OPTIONAL_CHANNELS
+)
 
 KIND: dict[str, str] = {
     "t": "time",
     "x": "length",
     "y": "length",
     "psi": "angle",
+    "lat": "angle",
+    "lon": "angle",
     "u": "speed",
     "v": "speed",
     "r": "rate",
@@ -142,6 +149,8 @@ class Format:
     def transformations(self) -> list[str]:
         """What importing with this format does beyond reading, one short phrase each."""
         steps = []
+        if "lat" in self.columns:
+            steps.append("x, y north and east of the first fix from lat, lon (WGS84)")
         if self.rebuild_rate is not None:
             steps.append(f"time rebuilt at {self.rebuild_rate:g} Hz")
         if self.axes == "z-up":
@@ -199,15 +208,7 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
     source = document.get("source", {})
     names, header_row = _names(source, origin)
     columns = _string_table(document, "columns", origin)
-    missing = [c for c in REQUIRED_CHANNELS if c not in columns]
-    if missing:
-        raise InputError(f"{origin}: [columns] lacks channel(s) {', '.join(missing)}")
-    if ("u" in columns) != ("v" in columns):
-        alone, other = ("u", "v") if "u" in columns else ("v", "u")
-        raise InputError(
-            f"{origin}: [columns] maps {alone!r} but not {other!r} (map both, or neither to "
-            "have them estimated)"
-        )
+    _check_channels(columns, origin)
     if names is not None:
         absent = [f"{k} = {v!r}" for k, v in columns.items() if v not in names]
         if absent:
@@ -236,6 +237,26 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
         decimal=_decimal(source, origin),
         comment=_comment(source, origin),
     )
+
+
+def _check_channels(columns: dict[str, str], origin: str) -> None:
+    """The mapped channels must include t, psi, delta and the positions: x and y, or lat and
+    lon (not both); u and v come together or not at all."""
+    geodetic = any(c in columns for c in GEODETIC_CHANNELS)
+    if geodetic and any(c in columns for c in ("x", "y")):
+        raise InputError(
+            f"{origin}: [columns] maps both x, y and lat, lon: give the positions one way"
+        )
+    needed = [c for c in REQUIRED_CHANNELS if not (geodetic and c in ("x", "y"))]
+    missing = [c for c in needed + list(GEODETIC_CHANNELS if geodetic else ()) if c not in columns]
+    if missing:
+        raise InputError(f"{origin}: [columns] lacks channel(s) {', '.join(missing)}")
+    if ("u" in columns) != ("v" in columns):
+        alone, other = ("u", "v") if "u" in columns else ("v", "u")
+        raise InputError(
+            f"{origin}: [columns] maps {alone!r} but not {other!r} (map both, or neither to "
+            "have them estimated)"
+        )
 
 
 def _check_keys(document: dict[str, Any], origin: str) -> None:

@@ -2,7 +2,8 @@
 
 The steps, in order: read the text table the format describes (blank rows dropped, any other
 bad row an error naming the file and line), convert to SI units, rebuild rounded time stamps,
-unwrap the heading, negate y, v, psi, r of z-up axes, turn earth-fixed velocities into
+unwrap the heading, negate y, v, psi, r of z-up axes, turn latitude and longitude into x, y
+(m north and east of the first fix), turn earth-fixed velocities into
 body-fixed ones, Froude-scale to full scale, convert the rudder sign, estimate u, v and/or r
 when the source lacks them (:func:`shipid.identification.state_estimation.estimate_motion`),
 reconstruct ``delta_c`` when the source has none (:mod:`shipid.io.command`) and check the
@@ -18,6 +19,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
+import pymap3d
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
@@ -65,6 +67,10 @@ def import_trial(
     channels["t"] = _time(channels["t"], lines, stamps, fmt, path)
     channels["psi"] = np.unwrap(channels["psi"])
     _axes(channels, fmt)
+    if "lat" in channels:  # absolute positions: no axes to negate
+        channels["x"], channels["y"] = north_east(
+            channels.pop("lat"), channels.pop("lon"), str(path)
+        )
     raw_u, raw_v = channels.get("u"), channels.get("v")
     if fmt.velocities == "earth":
         channels["u"], channels["v"] = _earth_to_body(channels["u"], channels["v"], channels["psi"])
@@ -95,6 +101,29 @@ def import_trial(
             ship.known_starboard_rudder_sign(),
         )
     return trial
+
+
+def north_east(
+    lat: NDArray[np.float64], lon: NDArray[np.float64], source: str
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """North and east (m) of the first fix in its local tangent plane (WGS84, height 0), from
+    latitude and longitude in rad; shipid's earth axes (x north, y east).
+
+    Raises
+    ------
+    InputError
+        When a latitude is beyond +-90 deg or a longitude beyond +-360 deg (angles read in the
+        wrong unit), naming ``source``, the channel and the row.
+    """
+    for name, values, limit in (("lat", lat, math.pi / 2), ("lon", lon, 2 * math.pi)):
+        bad = np.flatnonzero(np.abs(values) > limit)
+        if bad.size:
+            raise InputError(
+                f"{source}: column {name!r} is {math.degrees(values[bad[0]]):g} deg at row "
+                f"{bad[0]}, beyond +-{math.degrees(limit):g} deg: is its unit right?"
+            )
+    north, east, _ = pymap3d.geodetic2ned(lat, lon, 0.0, lat[0], lon[0], 0.0, deg=False)
+    return np.asarray(north, dtype=float), np.asarray(east, dtype=float)
 
 
 def import_trials(
