@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from datetime import datetime, timedelta, timezone
 
 import numpy as np
 import pymap3d
@@ -448,6 +449,39 @@ def test_clock_stamps_across_midnight(tmp_path):
     rows[7][0] = "23:61:00"
     path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
     with pytest.raises(InputError, match=r"line 10: column 'time': '23:61:00' is not a clock"):
+        import_trial(path, tmp_path / "lab.toml")
+
+
+@pytest.mark.parametrize(
+    ("zone", "separator", "midnight_at"),
+    [(timezone(timedelta(hours=2)), "T", 79100.0), (None, " ", 86300.0)],
+)
+def test_iso_date_time_stamps(tmp_path, zone, separator, midnight_at):
+    """ISO 8601 stamps from 23:58:20 on New Year's Eve, local time 2 h ahead of UTC or UTC
+    (no offset, a space for the T, passing midnight): seconds since the first stamp's UTC
+    midnight, continuous."""
+    ref = zigzag()
+    start = datetime(2026, 12, 31, 23, 58, 20, tzinfo=zone)
+    path = write_source(tmp_path / "run1.txt", source_columns(ref))
+    lines = path.read_text().splitlines()
+    rows = [line.split("\t") for line in lines[2:]]
+    for row, t in zip(rows, ref.t, strict=True):
+        stamp = start + timedelta(seconds=float(t))
+        row[0] = stamp.isoformat(sep=separator, timespec="milliseconds")
+    path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
+    trial = import_trial(path, write_format(tmp_path / "lab.toml", units={"t": "iso8601"}))
+    np.testing.assert_allclose(trial.t, midnight_at + ref.t, atol=1e-6)
+    _same(trial, ref, skip=("t",))
+    rebuilt = write_format(tmp_path / "at4.toml", units={"t": "iso8601"}, time={"rebuild": 4.0})
+    np.testing.assert_allclose(import_trial(path, rebuilt).t, trial.t, atol=1e-6)
+    off = r"line 8: time stamp .* does not fit .* 4\.1 Hz .*allows 0\.0249 s"  # 0.5 ms + 0.1/4.1
+    with pytest.raises(InputError, match=off):
+        import_trial(
+            path, write_format(tmp_path / "off.toml", units={"t": "iso8601"}, time={"rebuild": 4.1})
+        )
+    rows[7][0] = "2026-13-01T00:00:00"
+    path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
+    with pytest.raises(InputError, match=r"line 10: column 'time': '2026-13-01T00:00:00' is not"):
         import_trial(path, tmp_path / "lab.toml")
 
 

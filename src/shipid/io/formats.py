@@ -52,8 +52,12 @@ _DEG = math.pi / 180.0
 CLOCK = "hh:mm:ss"
 """The time unit of clock stamps (``hh:mm:ss[.fff]`` or ``mm:ss[.fff]``), read as seconds since
 midnight (a day added at each midnight the record passes)."""
+DATETIME = "iso8601"
+"""The time unit of ISO 8601 date-time stamps (``2026-05-03T12:34:56.789``, a space for the
+``T``, an optional UTC offset; without one, UTC), read as seconds since midnight UTC of the
+first stamp's date."""
 _UNITS_OF_KIND: dict[str, dict[str, float]] = {
-    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0, CLOCK: 1.0},
+    "time": {"s": 1.0, "ms": 1e-3, "min": 60.0, CLOCK: 1.0, DATETIME: 1.0},
     "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3},
     "angle": {"rad": 1.0, "deg": _DEG},
     "speed": {"m/s": 1.0, "knots": 1852 / 3600, "km/h": 1 / 3.6, "cm/s": 1e-2, "mm/s": 1e-3},

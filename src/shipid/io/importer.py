@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Iterable
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ from numpy.typing import NDArray
 from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
 from shipid.io.consistency import check_velocity_frame, check_yaw_rate
-from shipid.io.formats import CLOCK, Format, load_format
+from shipid.io.formats import CLOCK, DATETIME, Format, load_format
 from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.trial import Trial
@@ -169,7 +170,8 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
             f"the file has {', '.join(names)}"
         )
     index = {c: names.index(s) for c, s in fmt.columns.items()}
-    readers = [(j, _clock if fmt.units[c] == CLOCK else _number) for c, j in index.items()]
+    stamp_readers = {CLOCK: _clock, DATETIME: _datetime}
+    readers = [(j, stamp_readers.get(fmt.units[c], _number)) for c, j in index.items()]
     rows, numbers, stamps = [], [], []
     for number, line in enumerate(lines[fmt.header_lines :], start=fmt.header_lines + 1):
         if fmt.comment is not None and line.lstrip().startswith(fmt.comment):
@@ -192,6 +194,8 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
     channels = {c: table[:, k] for k, c in enumerate(index)}
     if fmt.units["t"] == CLOCK:
         channels["t"] = _past_midnight(channels["t"])
+    if fmt.units["t"] == DATETIME:
+        channels["t"] = channels["t"] - 86400.0 * math.floor(channels["t"][0] / 86400.0)
     return channels, np.array(numbers), stamps
 
 
@@ -267,6 +271,20 @@ def _clock(text: str, path: Path, line: int, column: str) -> float:
     return seconds
 
 
+def _datetime(text: str, path: Path, line: int, column: str) -> float:
+    """POSIX seconds of an ISO 8601 date-time stamp (UTC unless it gives an offset)."""
+    try:
+        stamp = datetime.fromisoformat(text)
+    except ValueError:
+        raise InputError(
+            f"{path}, line {line}: column {column!r}: {text!r} is not an ISO 8601 date-time "
+            "(e.g. 2026-05-03T12:34:56.789)"
+        ) from None
+    if stamp.tzinfo is None:
+        stamp = stamp.replace(tzinfo=UTC)
+    return stamp.timestamp()
+
+
 def _past_midnight(t: NDArray[np.float64]) -> NDArray[np.float64]:
     """Clock seconds made continuous across midnight: a fall of more than 12 h adds a day."""
     days = np.concatenate([[0], np.cumsum(np.diff(t) < -43200.0)])
@@ -303,7 +321,11 @@ def _time(
 
 
 def _half_quantum(text: str) -> float:
-    """Half the last printed digit of a number's text, e.g. 0.005 for ``1.36E+00``."""
+    """Half the last printed digit of a number's or a stamp's text, e.g. 0.005 for
+    ``1.36E+00``, 0.0005 for ``12:34:56.789+02:00``."""
+    if ":" in text:  # a clock or date-time stamp: the decimals of its seconds
+        decimals = text.partition(".")[2]
+        return 0.5 * 10.0 ** -(len(decimals) - len(decimals.lstrip("0123456789")))
     mantissa, _, exponent = text.lower().partition("e")
     return 0.5 * 10.0 ** (int(exponent or 0) - len(mantissa.partition(".")[2]))
 
