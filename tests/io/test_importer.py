@@ -14,9 +14,18 @@ import pytest
 from shipid.errors import InputError
 from shipid.io import TrialConsistencyWarning, import_trial, import_trials
 from shipid.io.importer import north_east
+from shipid.manoeuvres import ZigZag
 from shipid.ship import load_ship
+from shipid.simulate import simulate
 from shipid.trial import COLUMNS, Trial
-from support import SOURCE_NAMES, source_columns, write_format, write_source, zigzag
+from support import (
+    SOURCE_NAMES,
+    mariner,
+    source_columns,
+    write_format,
+    write_source,
+    zigzag,
+)
 
 
 def _import(tmp_path, data, source_options=None, **tables):
@@ -483,6 +492,55 @@ def test_iso_date_time_stamps(tmp_path, zone, separator, midnight_at):
     path.write_text("\n".join(lines[:2] + ["\t".join(row) for row in rows]) + "\n")
     with pytest.raises(InputError, match=r"line 10: column 'time': '2026-13-01T00:00:00' is not"):
         import_trial(path, tmp_path / "lab.toml")
+
+
+def _jittered_source(rows_dropped: int = 0) -> dict[str, np.ndarray]:
+    """The 10/10 zig-zag sampled every 0.25 s +- up to 0.05 s (a logger's uneven clock), exact
+    samples of the trajectory (simulated at 40 Hz); ``rows_dropped`` rows lost after 100 s."""
+    fine = simulate(
+        mariner(),
+        ZigZag(math.radians(10), math.radians(10), execute_time=10.0),
+        duration=200,
+        rate=40,
+    )
+    picks = 10 * np.arange(800) + np.random.default_rng(3).integers(-2, 3, 800)
+    picks[0] = 0
+    picks = picks[(picks >= 0) & (picks < len(fine))]
+    picks = np.delete(picks, np.arange(400, 400 + rows_dropped))
+    return {name: values[picks] for name, values in source_columns(fine).items()}
+
+
+def test_uneven_stamps_are_resampled(tmp_path):
+    ref = zigzag()  # the same zig-zag at 4 Hz
+    source = _jittered_source()
+    trial = _import(tmp_path, source, time={"resample": 4.0})
+    assert len(trial) == len(ref) - 1  # the last jittered stamp is before 199.75 s
+    for column, tolerance in {
+        "x": 0.02,
+        "y": 0.02,
+        "psi": 1e-4,
+        "u": 1e-4,
+        "v": 1e-4,
+        "r": 1e-5,
+        "delta": 5e-3,  # linear across a ramp's corner: rudder rate x the jitter
+    }.items():
+        np.testing.assert_allclose(
+            getattr(trial, column), getattr(ref, column)[:-1], atol=tolerance, err_msg=column
+        )
+    late = np.abs(trial.delta_c - ref.delta_c[:-1]) > 1e-9  # a step held one jitter longer
+    assert late.sum() <= 3
+    assert set(np.round(trial.delta_c, 9)) == set(np.round(source["CMD"], 9))  # held, not blended
+
+
+def test_gaps_and_rebuild_with_resample_are_refused(tmp_path):
+    with pytest.raises(
+        InputError,
+        match=r"line 403: 0\.975 s since the previous sample, "
+        r"3\.9 times the median interval 0\.25 s",
+    ):
+        _import(tmp_path, _jittered_source(rows_dropped=3), time={"resample": 4.0})
+    with pytest.raises(InputError, match=r"\[time\] gives both rebuild .* and resample"):
+        _import(tmp_path, source_columns(zigzag()), time={"resample": 4.0, "rebuild": 4.0})
 
 
 WGS84_A, WGS84_E2 = 6378137.0, 6.69437999014e-3  # semi-major axis (m), first eccentricity^2

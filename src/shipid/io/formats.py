@@ -4,8 +4,9 @@ A format file has the tables ``[source]`` (how to read the text), ``[columns]`` 
 = source column name; positions as x, y or as lat, lon), ``[units]`` (unit of every mapped
 channel), ``[frame]`` (velocities body- or earth-fixed, required when u, v are mapped; axes
 z-down or z-up) and optionally ``[scale]`` (model-to-full Froude factor), ``[time]`` (rebuild
-rounded time stamps at a known rate) and ``[rudder]`` (sign convention of the rudder channels).
-Anything unknown is rejected with an error naming it and the format file.
+rounded time stamps at a known rate, or resample uneven ones) and ``[rudder]`` (sign convention
+of the rudder channels). Anything unknown is rejected with an error naming it and the format
+file.
 """
 
 from __future__ import annotations
@@ -93,7 +94,7 @@ _TABLES: dict[str, tuple[str, ...]] = {
     "units": CHANNELS,
     "frame": ("velocities", "axes"),
     "scale": ("froude_factor",),
-    "time": ("rebuild",),
+    "time": ("rebuild", "resample"),
     "rudder": ("sign", "positive"),
 }
 _TOP_KEYS = ("name", "description")
@@ -111,6 +112,7 @@ class Format:
     (shipid's: y to starboard, psi and r positive turning to starboard) or ``"z-up"`` (y to
     port, psi and r positive counter-clockwise: y, v, psi, r are negated); ``froude_factor``
     lambda (None: no scaling); ``rebuild_rate`` Hz (None: stamps used as given);
+    ``resample_rate`` Hz (None: the samples kept where they are);
     ``rudder_sign`` ``"model"`` or ``"physical"`` with ``rudder_positive`` the side
     (``"starboard"`` or ``"port"``) a positive physical angle turns the ship to; ``decimal``
     the decimal mark of the numbers (``"."`` or ``","``); ``comment`` the text that starts a
@@ -130,6 +132,7 @@ class Format:
     axes: str = "z-down"
     froude_factor: float | None = None
     rebuild_rate: float | None = None
+    resample_rate: float | None = None
     rudder_sign: str = "model"
     rudder_positive: str = "starboard"
     decimal: str = "."
@@ -157,6 +160,8 @@ class Format:
             steps.append("x, y north and east of the first fix from lat, lon (WGS84)")
         if self.rebuild_rate is not None:
             steps.append(f"time rebuilt at {self.rebuild_rate:g} Hz")
+        if self.resample_rate is not None:
+            steps.append(f"resampled at {self.resample_rate:g} Hz (linear)")
         if self.axes == "z-up":
             negated = [c for c in ("y", "v", "psi", "r") if c in self.columns]
             steps.append(f"{', '.join(negated)} negated (z-up axes)")
@@ -218,6 +223,12 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
         if absent:
             raise InputError(f"{origin}: [columns] names no source column: {', '.join(absent)}")
     units = _units(document, columns, origin)
+    time = document.get("time", {})
+    if "rebuild" in time and "resample" in time:
+        raise InputError(
+            f"{origin}: [time] gives both rebuild (stamps rounded from a uniform clock) and "
+            "resample (stamps uneven): one or the other"
+        )
     rudder = document.get("rudder", {})
     frame = document.get("frame", {})
     return Format(
@@ -233,7 +244,8 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
         velocities=_velocities(document, "u" in columns, origin),
         axes=_choice(frame, "frame.axes", ("z-down", "z-up"), origin, "z-down"),
         froude_factor=_positive(document.get("scale", {}), "froude_factor", "scale", origin),
-        rebuild_rate=_positive(document.get("time", {}), "rebuild", "time", origin),
+        rebuild_rate=_positive(time, "rebuild", "time", origin),
+        resample_rate=_positive(time, "resample", "time", origin),
         rudder_sign=_choice(rudder, "rudder.sign", ("model", "physical"), origin, "model"),
         rudder_positive=_choice(
             rudder, "rudder.positive", ("starboard", "port"), origin, "starboard"

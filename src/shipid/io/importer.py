@@ -1,14 +1,14 @@
 """Import of measured free-running trials into :class:`~shipid.trial.Trial` objects.
 
-The steps, in order: read the text table the format describes (blank rows dropped, any other
-bad row an error naming the file and line), convert to SI units, rebuild rounded time stamps,
-unwrap the heading, negate y, v, psi, r of z-up axes, turn latitude and longitude into x, y
-(m north and east of the first fix), turn earth-fixed velocities into
+The steps, in order: read the text table the format describes (blank rows dropped, any other bad
+row an error naming the file and line), convert to SI units, rebuild rounded time stamps, unwrap
+the heading, resample uneven stamps, negate y, v, psi, r of z-up axes, turn latitude and
+longitude into x, y (m north and east of the first fix), turn earth-fixed velocities into
 body-fixed ones, Froude-scale to full scale, convert the rudder sign, estimate u, v and/or r
 when the source lacks them (:func:`shipid.identification.state_estimation.estimate_motion`),
 reconstruct ``delta_c`` when the source has none (:mod:`shipid.io.command`) and check the
-measured channels against each other (:mod:`shipid.io.consistency`).  Positions and heading
-are kept as measured (x, y need not point along the initial heading).
+measured channels against each other (:mod:`shipid.io.consistency`). Positions and heading are
+kept as measured (x, y need not point along the initial heading).
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from shipid.trial import Trial
 
 Channels = dict[str, NDArray[np.float64]]
 REBUILD_JITTER = 0.1  # sample intervals a stamp may differ from t0 + i / rate beyond rounding
+RESAMPLE_MAX_GAP = 3.0  # median intervals between two samples beyond which resampling refuses
 
 
 def import_trial(
@@ -67,6 +68,8 @@ def import_trial(
     channels = {c: values[c] * fmt.factor(c) for c in values}
     channels["t"] = _time(channels["t"], lines, stamps, fmt, path)
     channels["psi"] = np.unwrap(channels["psi"])
+    if fmt.resample_rate is not None:
+        channels = _resampled(channels, fmt.resample_rate, lines, path)
     _axes(channels, fmt)
     if "lat" in channels:  # absolute positions: no axes to negate
         channels["x"], channels["y"] = north_east(
@@ -318,6 +321,34 @@ def _time(
             f"{fmt.rebuild_rate:g} Hz ({rebuilt[k]:.6g} s, rounding allows {allowed[k]:.3g} s)"
         )
     return rebuilt
+
+
+def _resampled(channels: Channels, rate: float, lines: NDArray[np.int_], path: Path) -> Channels:
+    """The channels interpolated linearly onto ``t0 + i / rate`` (Hz; the heading unwrapped),
+    the command ``delta_c`` held from its latest sample.
+
+    Raises
+    ------
+    InputError
+        At a gap longer than :data:`RESAMPLE_MAX_GAP` median intervals (naming the line after
+        it): interpolation would invent the samples lost there.
+    """
+    t = channels["t"]
+    steps = np.diff(t)
+    median = float(np.median(steps))
+    gaps = np.flatnonzero(steps > RESAMPLE_MAX_GAP * median)
+    if gaps.size:
+        k = int(gaps[0])
+        raise InputError(
+            f"{path}, line {lines[k + 1]}: {steps[k]:.6g} s since the previous sample, "
+            f"{steps[k] / median:.1f} times the median interval {median:.6g} s: samples are "
+            "missing there, and resampling would invent them"
+        )
+    times = t[0] + np.arange(math.floor((t[-1] - t[0]) * rate + 1e-9) + 1) / rate
+    resampled = {c: np.interp(times, t, values) for c, values in channels.items()}
+    if "delta_c" in channels:
+        resampled["delta_c"] = channels["delta_c"][np.searchsorted(t, times, side="right") - 1]
+    return resampled
 
 
 def _half_quantum(text: str) -> float:
