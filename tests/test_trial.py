@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -52,6 +54,21 @@ def test_bad_trial_files_are_rejected_with_the_file_and_column(tmp_path, trial, 
     with pytest.raises(InputError) as err:
         Trial.read(path)
     assert message in str(err.value) and str(path) in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("scale", "message"),
+    [
+        (2.5, "beyond 45 deg (the ship's rudder limit is 40 deg)"),  # 50 deg: below 90
+        (-1.0, "the ship turns away from its rudder"),  # needs its length and starboard sign
+    ],
+)
+def test_a_ship_checks_the_trial_against_its_own_bounds(trial, mariner, scale, message):
+    columns = {c: getattr(trial, c) for c in COLUMNS}
+    columns |= {c: scale * columns[c] for c in ("delta", "delta_c")}
+    Trial.from_columns(columns, source="turn.csv")  # plausible for some ship
+    with pytest.raises(InputError, match=rf"^turn\.csv: .*{re.escape(message)}"):
+        Trial.from_columns(columns, source="turn.csv", ship=mariner)
 
 
 def test_missing_file_and_unknown_extension(tmp_path, trial):

@@ -84,15 +84,20 @@ class Trial:
 
     @classmethod
     def from_columns(
-        cls, columns: dict[str, NDArray[np.float64]], name: str = "", source: str = "trial"
+        cls,
+        columns: dict[str, NDArray[np.float64]],
+        name: str = "",
+        source: str = "trial",
+        ship: Ship | None = None,
     ) -> Trial:
-        """Build a validated trial from a mapping of column name to array.
+        """Build a validated trial (:func:`check_trial_data`) from a mapping of column name to
+        array; with ``ship``, its angle channels are checked against the ship's bounds.
 
         Raises
         ------
         InputError
-            On a missing column, NaN or infinite values, or time not strictly increasing;
-            the message names ``source`` and the column.
+            On a missing column, NaN or infinite values, time not strictly increasing or
+            implausible angle channels; the message names ``source`` and the column.
         """
         missing = [c for c in COLUMNS if c not in columns]
         if missing:
@@ -102,7 +107,7 @@ class Trial:
             data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
         except (ValueError, TypeError) as err:
             raise InputError(f"{source}: non-numeric values ({err})") from None
-        check_trial_data(data, source, names)
+        check_trial_data(data, source, names, ship)
         k = len(COLUMNS)
         return cls(data[:, :k], name=name, n=data[:, k] if len(names) > k else None)
 
@@ -193,16 +198,24 @@ class Trials(list[Trial]):
 
 
 def check_trial_data(
-    data: NDArray[np.float64], source: str, columns: tuple[str, ...] = COLUMNS
+    data: NDArray[np.float64],
+    source: str,
+    columns: tuple[str, ...] = COLUMNS,
+    ship: Ship | None = None,
 ) -> None:
-    """Reject trial data (shape (n, len(columns)), ``t`` first) that no trial may hold.
+    """Reject trial data (shape (n, len(columns)), ``t`` first) that no trial may hold, or,
+    with ``ship``, that this ship cannot have recorded.
+
+    The angle channels are checked once (:func:`shipid.plausibility.check_angle_channels`),
+    with the ship's bounds when it is given: its length L, rudder limit and known starboard
+    rudder sign (:meth:`~shipid.ship.Ship.known_starboard_rudder_sign`).
 
     Raises
     ------
     InputError
         On NaN or infinite values (naming ``source``, the column, the count and the first
         bad row), fewer than two samples, time not strictly increasing (naming the row), or
-        implausible angle channels (:func:`shipid.plausibility.check_angle_channels`).
+        implausible angle channels.
     """
     for j, column in enumerate(columns):
         bad = np.flatnonzero(~np.isfinite(data[:, j]))
@@ -217,4 +230,9 @@ def check_trial_data(
     if np.any(steps <= 0):
         row = int(np.flatnonzero(steps <= 0)[0]) + 1
         raise InputError(f"{source}: column 't' is not strictly increasing at row {row}")
-    check_angle_channels(data, source)
+    if ship is None:
+        check_angle_channels(data, source)
+    else:
+        check_angle_channels(
+            data, source, ship.L, ship.rudder.max_angle, ship.known_starboard_rudder_sign()
+        )

@@ -373,6 +373,16 @@ def test_with_the_ship_a_rudder_of_the_wrong_sign_is_refused(tmp_path):
         import_trial(path, fmt, starboard_rudder=load_ship("mariner"))
 
 
+def test_with_the_ship_a_rudder_beyond_its_limit_is_refused(tmp_path):
+    columns = source_columns(zigzag())
+    columns |= {name: 6 * columns[name] for name in ("RUD", "CMD")}  # 60 deg orders
+    path = write_source(tmp_path / "run1.txt", columns)
+    fmt = write_format(tmp_path / "lab.toml")
+    import_trial(path, fmt)  # below 90 deg: some ship's rudder turns this far
+    with pytest.raises(InputError, match=r"run1\.txt: column 'delta' reaches .* rudder limit"):
+        import_trial(path, fmt, starboard_rudder=load_ship("mariner"))
+
+
 def test_spreadsheet_csv_with_decimal_commas_quotes_and_comments(tmp_path):
     """A European spreadsheet export: ';' between fields, decimal commas, quoted names in its
     header row, comment lines and a comment footer: the same trial as the plain file."""

@@ -37,7 +37,6 @@ from shipid.identification.derivatives import (
     noise_share,
 )
 from shipid.model import ABKOWITZ_40, Model
-from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS, Term
 from shipid.trial import Trial, check_trial_data
@@ -331,7 +330,7 @@ def _time_step(trial: Trial) -> float:
 
 
 def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None:
-    check_trial_data(trial.data, label)
+    check_trial_data(trial.data, label, ship=ship)
     if len(trial) < min_samples:
         raise InputError(
             f"{label}: {len(trial)} samples, but the derivative estimator needs at least "
@@ -346,13 +345,6 @@ def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None
             f"{label}: column 't' is not uniformly sampled (step {steps[row - 1]:.9g} s at row "
             f"{row}, median {median:.9g} s); resample the trial first"
         )
-    check_angle_channels(
-        trial.data,
-        label,
-        length=ship.L,
-        rudder_limit=ship.rudder.max_angle,
-        starboard_sign=ship.known_starboard_rudder_sign(),
-    )
 
 
 def _mass_matrix(ship: Ship) -> NDArray[np.float64]:

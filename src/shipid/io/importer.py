@@ -24,7 +24,6 @@ from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
 from shipid.io.consistency import check_velocity_frame, check_yaw_rate
 from shipid.io.formats import CLOCK, Format, load_format
-from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.trial import Trial
 
@@ -40,8 +39,8 @@ def import_trial(
     ``starboard_rudder`` is the sign of the model's rudder angle that turns the ship to
     starboard (a :class:`Ship` gives :meth:`Ship.starboard_rudder_sign`; default -1, the
     Mariner's convention); it is used only for a format whose ``[rudder] sign = "physical"``.
-    With a :class:`Ship`, the trial is also checked against the ship's plausibility bounds
-    (:func:`shipid.plausibility.check_angle_channels`: r', the rudder limit, a ship turning
+    The trial's angle channels are checked (:func:`shipid.trial.check_trial_data`), with
+    a :class:`Ship` against its plausibility bounds too (r', the rudder limit, a ship turning
     away from its rudder orders or turning without rudder).
     The result is in SI units and radians at full scale when ``[scale]`` is given; the
     trial's ``n`` holds the propeller speed (rev/s) when the format maps it.
@@ -84,17 +83,8 @@ def import_trial(
     if "r" not in fmt.estimated:
         check_yaw_rate(t, psi, channels["r"], str(path))
     channels["U"] = np.hypot(channels["u"], channels["v"])
-    trial = Trial.from_columns(channels, name=path.stem, source=str(path))
-    if isinstance(starboard_rudder, Ship):  # the ship's own plausibility bounds
-        ship = starboard_rudder
-        check_angle_channels(
-            trial.data,
-            str(path),
-            ship.L,
-            ship.rudder.max_angle,
-            ship.known_starboard_rudder_sign(),
-        )
-    return trial
+    ship = starboard_rudder if isinstance(starboard_rudder, Ship) else None
+    return Trial.from_columns(channels, name=path.stem, source=str(path), ship=ship)
 
 
 def import_trials(
