@@ -431,9 +431,12 @@ the regression is warned: the noise enters the regressors and the targets togeth
 def check_noise(trials: Sequence[Trial], derivative: str | DerivativeEstimator) -> list[str]:
     """A warning when measurement noise makes up more than :data:`MAX_NOISE_SHARE` of an
     acceleration a differencing estimator gives (:func:`~shipid.identification.derivatives.
-    noise_share`); none for the estimators that model the noise (``kalman``, ``spline``)."""
+    noise_share`); none for the estimators that model the noise (``kalman``, ``spline``).
+
+    It differences the trials again rather than have every :class:`RegressionProblem` keep
+    its trials' rates for it: 45 ms on the KVLCC2 case's 13 trials, once per warned fit."""
     estimator = derivative_estimator(derivative) if isinstance(derivative, str) else derivative
-    channels = getattr(estimator, "channels", ("u", "v", "r"))
+    channels = getattr(estimator, "channels", _DIFFERENTIATED)
     signals = [np.column_stack([getattr(trial, c) for c in channels]) for trial in trials]
     share = noise_share(estimator, signals, [trial.sample_interval for trial in trials])
     if share is None:
