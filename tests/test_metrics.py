@@ -108,6 +108,24 @@ def test_mariner_zigzags_pass_their_criteria_and_kind_is_inferred(mariner):
         result.value("advance_m")  # a turning metric, not a zig-zag's
 
 
+@pytest.mark.parametrize(("first", "rate"), [("starboard", 4.0), ("port", 10.0)])
+def test_reversal_headings_are_where_the_closed_loop_reversed(mariner, first, rate):
+    check, execute = rad(10), 10.0
+    plan = ZigZag(rad(20), check, first=first, execute_time=execute)
+    trial = simulate(mariner, plan, duration=300, rate=rate)
+    change = np.unwrap(trial.psi) - np.unwrap(trial.psi)[round(execute * rate)]
+    expected, side = [], 1.0 if first == "starboard" else -1.0  # the rule, replayed on samples
+    for value in change:
+        if side * value >= check:
+            expected.append(math.degrees(abs(value)))
+            side = -side
+    turned = math.degrees(float(np.max(np.abs(trial.r)))) / rate  # deg in one sample
+    got = zigzag_metrics(trial).reversal_headings_deg
+    assert len(got) >= 4
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+    assert all(10 - 1e-9 <= value <= 10 + turned for value in got)
+
+
 def test_short_trials_report_events_as_not_reached(mariner):
     turn = simulate(mariner, Turning(rad(35)), duration=60)
     m = turning_metrics(turn)

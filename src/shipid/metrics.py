@@ -215,6 +215,11 @@ class ZigZagMetrics:
         Distance travelled along the track over that time.
     first_overshoot_deg, second_overshoot_deg : float or None
         Largest heading change beyond ``heading_deg`` after the second and third execute.
+    reversal_headings_deg : tuple of float
+        |Heading change| from the first execute at each rudder reversal (the 2nd, 3rd, ...
+        execute), deg, at the first sample of the reversed command: from ``heading_deg`` to
+        one sample's turn more for a simulated :class:`~shipid.manoeuvres.ZigZag` (its check
+        angle counted from the execute), wherever the helmsman reversed for a record.
     reasons : dict of str to str
         Why each ``None`` metric is not defined (metric name -> reason).
     """
@@ -227,6 +232,7 @@ class ZigZagMetrics:
     initial_turning_distance_m: float | None
     first_overshoot_deg: float | None
     second_overshoot_deg: float | None
+    reversal_headings_deg: tuple[float, ...]
     reasons: dict[str, str] = field(default_factory=dict)
 
 
@@ -278,6 +284,9 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
         ),
         first_overshoot_deg=first,
         second_overshoot_deg=second,
+        reversal_headings_deg=tuple(
+            math.degrees(abs(float(ref.heading_change[k]))) for k in reversals
+        ),
         reasons=reasons,
     )
 

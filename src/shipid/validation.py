@@ -19,7 +19,6 @@ from shipid.manoeuvres import Manoeuvre, RudderSequence, Turning, ZigZag
 from shipid.metrics import (
     TrialMetrics,
     execute_index,
-    rudder_reversals,
     trial_metrics,
     turning_metrics,
     zigzag_metrics,
@@ -134,7 +133,11 @@ class MeasuredComparison:
         measured value and in ship lengths), ``speed_loss_pp`` (percentage points), and
         ``first_overshoot_deg``, ``second_overshoot_deg`` for a zig-zag, with
         ``second_execute_heading_deg``, ``third_execute_heading_deg``: the heading change at
-        which the rudder was reversed (:func:`_reversal_headings`).
+        which the rudder was reversed (:attr:`~shipid.metrics.ZigZagMetrics.
+        reversal_headings_deg`); a closed-loop replay reverses at its check angle, a record
+        where its helmsman did, so their difference shows how differently the two were
+        steered (a late reversal, or a check angle counted from another course than the
+        heading at the execute), which moves the overshoots.
     outside_training : tuple of str
         Where the prediction left the range of states the training trials covered.
     """
@@ -299,7 +302,7 @@ def _measured_metrics(trial: Trial, kind: str) -> dict[str, float | None]:
     """The IMO metrics compared for a measured trial (m, deg, fraction)."""
     if kind == "zigzag":
         zz = zigzag_metrics(trial)
-        reversals: list[float | None] = [*_reversal_headings(trial), None, None]
+        reversals: list[float | None] = [*zz.reversal_headings_deg, None, None]
         return {
             "first_overshoot_deg": zz.first_overshoot_deg,
             "second_overshoot_deg": zz.second_overshoot_deg,
@@ -314,19 +317,6 @@ def _measured_metrics(trial: Trial, kind: str) -> dict[str, float | None]:
         "tactical_diameter_m": turn.tactical_diameter_m,
         "speed_loss": _speed_loss_after_full_circle(trial),
     }
-
-
-def _reversal_headings(trial: Trial) -> list[float]:
-    """|Heading change| from the execute at each rudder reversal (the 2nd, 3rd, ... execute), deg.
-
-    A closed-loop replay reverses at its check angle; a record where its helmsman did.  Their
-    difference shows how differently the two were steered (a late reversal, or a check angle
-    counted from another course than the heading at the execute), which moves the overshoots.
-    """
-    start = execute_index(trial)
-    psi = np.unwrap(trial.psi)
-    reversals = rudder_reversals(trial.delta_c, start)
-    return [math.degrees(abs(float(psi[k] - psi[start]))) for k in reversals]
 
 
 def _speed_loss_after_full_circle(trial: Trial) -> float | None:
