@@ -37,7 +37,6 @@ from shipid.identification.derivatives import (
     noise_share,
 )
 from shipid.model import ABKOWITZ_40, Model
-from shipid.plausibility import check_angle_channels
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS, Term
 from shipid.trial import Trial, check_trial_data
@@ -331,7 +330,7 @@ def _time_step(trial: Trial) -> float:
 
 
 def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None:
-    check_trial_data(trial.data, label)
+    check_trial_data(trial.data, label, ship=ship)
     if len(trial) < min_samples:
         raise InputError(
             f"{label}: {len(trial)} samples, but the derivative estimator needs at least "
@@ -346,13 +345,6 @@ def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None
             f"{label}: column 't' is not uniformly sampled (step {steps[row - 1]:.9g} s at row "
             f"{row}, median {median:.9g} s); resample the trial first"
         )
-    check_angle_channels(
-        trial.data,
-        label,
-        length=ship.L,
-        rudder_limit=ship.rudder.max_angle,
-        starboard_sign=ship.known_starboard_rudder_sign(),
-    )
 
 
 def _mass_matrix(ship: Ship) -> NDArray[np.float64]:
@@ -439,9 +431,12 @@ the regression is warned: the noise enters the regressors and the targets togeth
 def check_noise(trials: Sequence[Trial], derivative: str | DerivativeEstimator) -> list[str]:
     """A warning when measurement noise makes up more than :data:`MAX_NOISE_SHARE` of an
     acceleration a differencing estimator gives (:func:`~shipid.identification.derivatives.
-    noise_share`); none for the estimators that model the noise (``kalman``, ``spline``)."""
+    noise_share`); none for the estimators that model the noise (``kalman``, ``spline``).
+
+    It differences the trials again rather than have every :class:`RegressionProblem` keep
+    its trials' rates for it: 45 ms on the KVLCC2 case's 13 trials, once per warned fit."""
     estimator = derivative_estimator(derivative) if isinstance(derivative, str) else derivative
-    channels = getattr(estimator, "channels", ("u", "v", "r"))
+    channels = getattr(estimator, "channels", _DIFFERENTIATED)
     signals = [np.column_stack([getattr(trial, c) for c in channels]) for trial in trials]
     share = noise_share(estimator, signals, [trial.sample_interval for trial in trials])
     if share is None:
