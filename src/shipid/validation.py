@@ -8,7 +8,7 @@ position error) and by the IMO metrics of :mod:`shipid.metrics`.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -232,14 +232,20 @@ def compare_measured(
     coefficients: NDArray[np.float64],
     trials: Sequence[Trial],
     envelope: StateEnvelope | None = None,
+    progress: Callable[[int, int], None] = lambda done, total: None,
 ) -> list[MeasuredComparison]:
     """Predict each measured trial (:func:`predict_measured`) and compare it with the record.
 
     A turn is replayed with its measured rudder and judged up to its second order (the
     pull-out that ends it); a zig-zag is flown closed loop (:func:`measured_zigzag`) over its
-    whole record.  A divergent prediction is reported, not raised.
+    whole record.  A divergent prediction is reported, not raised.  ``progress(done, total)``
+    is called after each trial.
     """
-    return [_compare_measured(ship, coefficients, trial, envelope) for trial in trials]
+    comparisons = []
+    for trial in trials:
+        comparisons.append(_compare_measured(ship, coefficients, trial, envelope))
+        progress(len(comparisons), len(trials))
+    return comparisons
 
 
 def _compare_measured(

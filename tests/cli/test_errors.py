@@ -70,6 +70,14 @@ CASES = [
     (["metrics", "{psi_degrees}"], "column 'psi' looks like degrees"),
     (["metrics", "{two_rows}"], "metrics need at least 10"),
     (["resample", "{turn}", "--rate", "0", "--out", "{tmp}/r.csv"], "rate must be a positive"),
+    (
+        ["validate", "{turn}", "--coefficients", "{tmp}/none.json", "--out", "{tmp}/v"],
+        "coefficient file '{tmp}/none.json' does not exist",
+    ),
+    (
+        ["validate", "{turn}", "--coefficients", "{partial}", "--out", "{tmp}/v"],
+        "missing: Xu, Xuu",
+    ),
     (["resample", "{turn}", "--rate", "1", "--out", "{turn}"], "the same file as the input"),
 ]
 

@@ -11,6 +11,7 @@ from shipid.cli import reproduce as _reproduce  # noqa: F401  (registers its com
 from shipid.cli import resample as _resample  # noqa: F401
 from shipid.cli import simulate as _simulate  # noqa: F401
 from shipid.cli import study as _study  # noqa: F401
+from shipid.cli import validate as _validate  # noqa: F401
 from shipid.cli._app import app
 
 __all__ = ["app"]

@@ -231,20 +231,25 @@ def case_document(result: CaseResult) -> Document:
     return doc
 
 
+PREDICTION_RULES = (
+    "Each trial is simulated from its measured initial state.  Turns replay the measured "
+    "rudder command and are judged up to the pull-out; zig-zags are flown closed loop "
+    "(the rudder reverses when the *predicted* heading reaches the check angle).  Errors "
+    "are predicted minus measured: distances in % of the measured value and in ship "
+    "lengths L, speed loss in percentage points, overshoots in degrees.  Heading RMSE is "
+    "over the first 360 deg of a turn and the whole record of a zig-zag.  The heading "
+    "change at the 2nd and 3rd executes is where the rudder was reversed: the replay's at "
+    "its check angle, the record's where its helmsman reversed it; a difference moves "
+    "the overshoots that follow."
+)
+"""How a report's predictions of measured trials were made and scored."""
+
+
 def _predictions_section(doc: Document, result: CaseResult) -> None:
-    doc.paragraph(
-        "Each trial is simulated from its measured initial state.  Turns replay the measured "
-        "rudder command and are judged up to the pull-out; zig-zags are flown closed loop "
-        "(the rudder reverses when the *predicted* heading reaches the check angle).  Errors "
-        "are predicted minus measured: distances in % of the measured value and in ship "
-        "lengths L, speed loss in percentage points, overshoots in degrees.  Heading RMSE is "
-        "over the first 360 deg of a turn and the whole record of a zig-zag.  The heading "
-        "change at the 2nd and 3rd executes is where the rudder was reversed: the replay's at "
-        "its check angle, the record's where its helmsman reversed it; a difference moves "
-        "the overshoots that follow."
-    )
+    doc.paragraph(PREDICTION_RULES)
     doc.table(
-        _summary_table(result), "every trial not trained on: measured, predicted and the error"
+        summary_table(result.predictions),
+        "every trial not trained on: measured, predicted and the error",
     )
     if result.repeats:
         doc.paragraph(_repeats_text(result.repeats))
@@ -258,13 +263,21 @@ def _predictions_section(doc: Document, result: CaseResult) -> None:
             _spread_table(result),
             "each prediction's range over bootstrap resamples of the training trials",
         )
-    outside = [(c.name, m) for c in result.predictions for m in c.outside_training]
-    if outside:
-        doc.paragraph(
-            "**Extrapolation.** The predictions leave the states the training trials covered: "
-            + "; ".join(f"{name}: {message}" for name, message in outside)
-            + "."
-        )
+    extrapolation = extrapolation_text(result.predictions)
+    if extrapolation:
+        doc.paragraph(extrapolation)
+
+
+def extrapolation_text(comparisons: list[MeasuredComparison]) -> str | None:
+    """Where the predictions leave the states the training trials covered (None: nowhere)."""
+    outside = [f"{c.name}: {m}" for c in comparisons for m in c.outside_training]
+    if not outside:
+        return None
+    return (
+        "**Extrapolation.** The predictions leave the states the training trials covered: "
+        + "; ".join(outside)
+        + "."
+    )
 
 
 def _fit_table(fits: list[MeasuredComparison]) -> pd.DataFrame:
@@ -397,9 +410,11 @@ def _determination_text(result: CaseResult) -> str:
     )
 
 
-def _summary_table(result: CaseResult) -> pd.DataFrame:
+def summary_table(comparisons: list[MeasuredComparison]) -> pd.DataFrame:
+    """For a report: one row per metric of each trial, measured, predicted and the error (in
+    % and ship lengths, pp or deg), with the trial's heading RMSE; text cells."""
     rows = []
-    for c in result.predictions:
+    for c in comparisons:
         for key, (measured, predicted) in c.metrics.items():
             error = _error(c.errors, key)
             rows.append(

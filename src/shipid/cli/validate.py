@@ -1,0 +1,54 @@
+"""``shipid validate``: identified coefficients against measured trials."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from shipid.cli._app import app, console, progress, reports_input_errors, shown_warnings
+
+
+@app.command("validate")
+@reports_input_errors
+def validate_command(
+    trial_files: Annotated[
+        list[Path],
+        typer.Argument(help="Measured trial files (.csv or .parquet).", metavar="TRIAL"),
+    ],
+    coefficients: Annotated[
+        Path, typer.Option(help="Coefficient file (.json, as `shipid identify` writes).")
+    ],
+    out: Annotated[Path, typer.Option(help="Output folder.")],
+    ship: Annotated[
+        str, typer.Option(help="Built-in ship name or path of a TOML ship file.")
+    ] = "mariner",
+    training: Annotated[
+        list[Path] | None,
+        typer.Option(
+            help="The trials the coefficients were identified from (repeat the option): "
+            "predictions leaving the states they covered are flagged."
+        ),
+    ] = None,
+    force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
+) -> None:
+    """Predict each measured trial from its measured initial state with the identified
+    coefficients (turns with their measured rudder, zig-zags closed loop) and compare the
+    IMO metrics; writes a report, a table and a figure per trial."""
+    from shipid.jobs.validate import validate_measured, write_validation
+    from shipid.ship import load_ship_with
+    from shipid.trial import Trial
+
+    fitted = load_ship_with(ship, coefficients)
+    trials = [Trial.read(path) for path in trial_files]
+    trained = [Trial.read(path) for path in training or []]
+    with shown_warnings(), progress("predicting the trials") as report:
+        comparisons = validate_measured(fitted, trials, trained, progress=report)
+    folder = write_validation(comparisons, fitted, out, force=force)
+    for c in comparisons:
+        errors = ", ".join(f"{k} {v:+.2f}" for k, v in c.errors.items() if not k.endswith("_L"))
+        flags = "; ".join(c.outside_training)
+        flags = f"; outside the training states: {flags}" if flags else ""
+        console.print(f"{c.name}: {c.problem or errors}{flags}")
+    console.print(f"report written to {folder}/report.html")

@@ -1,0 +1,74 @@
+"""Identified coefficients validated on measured trials (``shipid validate``).
+
+Each trial is predicted from its measured initial state (:func:`shipid.validation.
+compare_measured`: turns with their measured rudder, zig-zags closed loop) and compared with
+the record.  Writes, under the chosen folder::
+
+    report.md, report.html      every metric measured and predicted, the errors, one figure each
+    tables/predictions.csv      the same as numbers
+    figures/<trial>.png         measured against predicted
+
+The folder is written in full or not at all (:func:`shipid.files.staged_directory`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from shipid.document import Document
+from shipid.files import staged_directory
+from shipid.jobs.casestudy.report import (
+    PREDICTION_RULES,
+    comparison_figure,
+    comparisons_table,
+    extrapolation_text,
+    summary_table,
+)
+from shipid.plotting import save_figure
+from shipid.ship import Ship
+from shipid.trial import Trial
+from shipid.validation import MeasuredComparison, StateEnvelope, compare_measured
+
+
+def validate_measured(
+    ship: Ship,
+    trials: Sequence[Trial],
+    training: Sequence[Trial] = (),
+    progress: Callable[[int, int], None] = lambda done, total: None,
+) -> list[MeasuredComparison]:
+    """Predict every trial with the ship's coefficients and compare it with the record; a
+    prediction that leaves the states the ``training`` trials covered (if given) is flagged
+    (:attr:`MeasuredComparison.outside_training`)."""
+    envelope = StateEnvelope.of(ship, training) if training else None
+    return compare_measured(ship, ship.coefficient_vector(), trials, envelope, progress)
+
+
+def write_validation(
+    comparisons: list[MeasuredComparison], ship: Ship, out: str | Path, force: bool = False
+) -> Path:
+    """Write the validation folder (see the module docstring); returns its path."""
+    with staged_directory(out, force) as folder:
+        (folder / "tables").mkdir()
+        comparisons_table(comparisons, ship.L).to_csv(
+            folder / "tables" / "predictions.csv", index=False
+        )
+        (folder / "figures").mkdir()
+        for c in comparisons:
+            save_figure(comparison_figure(c, ship.L), folder / "figures" / f"{c.name}.png")
+        document = _document(comparisons, ship)
+        (folder / "report.md").write_text(document.markdown(), encoding="utf-8")
+        (folder / "report.html").write_text(document.html(folder), encoding="utf-8")
+    return Path(out)
+
+
+def _document(comparisons: list[MeasuredComparison], ship: Ship) -> Document:
+    doc = Document(f"{ship.name}: identified model against {len(comparisons)} measured trials")
+    doc.paragraph(f"Model {ship.model.describe()}.  " + PREDICTION_RULES)
+    doc.table(summary_table(comparisons), "every trial: measured, predicted and the error")
+    extrapolation = extrapolation_text(comparisons)
+    if extrapolation:
+        doc.paragraph(extrapolation)
+    for c in comparisons:
+        doc.figure(f"figures/{c.name}.png", f"{c.name} ({c.kind}): measured and predicted")
+    return doc

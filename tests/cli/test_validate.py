@@ -1,0 +1,71 @@
+"""``shipid validate``: identified coefficients against measured trials, end to end."""
+
+import json
+import math
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from shipid.cli import app
+from shipid.manoeuvres import Turning, ZigZag
+from shipid.simulate import simulate
+from support import mariner, write_trials
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    """A 35 deg turn and a 20/20 zig-zag of the Mariner as measured trials, a 10/10 zig-zag
+    as the training trial, the true coefficients and the same with Nr 20 % weaker."""
+    folder = tmp_path_factory.mktemp("validate")
+    ship = mariner()
+    measured = simulate(
+        ship,
+        [Turning(math.radians(35), execute_time=10), ZigZag(math.radians(20), math.radians(20))],
+        duration=400,
+        rate=2,
+    )
+    training = simulate(ship, ZigZag(math.radians(10), math.radians(10)), duration=300, rate=2)
+    paths = {
+        "measured": write_trials(folder, measured),
+        "training": write_trials(folder, [training]),
+    }
+    for name, factor in (("true", 1.0), ("weak", 0.8)):
+        values = ship.coefficients | {"Nr": factor * ship.coefficients["Nr"]}
+        (folder / f"{name}.json").write_text(json.dumps({"coefficients": values}))
+        paths[name] = folder / f"{name}.json"
+    return paths
+
+
+def _validate(files, coefficients, out, *extra):
+    args = ["validate", *map(str, files["measured"]), "--coefficients", str(files[coefficients])]
+    return runner.invoke(app, [*args, "--out", str(out), *extra])
+
+
+def test_the_true_coefficients_predict_the_trials_and_a_report_is_written(files, tmp_path):
+    result = _validate(files, "true", tmp_path / "out")
+    assert result.exit_code == 0, result.output
+    assert "predicting the trials: 2/2" in result.stderr
+    table = pd.read_csv(tmp_path / "out" / "tables" / "predictions.csv")
+    assert set(table["kind"]) == {"turning", "zigzag"}
+    assert table["error"].abs().max() < 0.05  # % and deg: the replay is the record
+    assert len(list((tmp_path / "out" / "figures").glob("*.png"))) == 2
+    assert (
+        "every trial: measured, predicted and the error"
+        in (tmp_path / "out" / "report.md").read_text()
+    )
+
+
+def test_wrong_coefficients_show_and_the_turn_is_flagged_outside_the_training(files, tmp_path):
+    result = _validate(files, "weak", tmp_path / "out", "--training", str(files["training"][0]))
+    assert result.exit_code == 0, result.output
+    table = pd.read_csv(tmp_path / "out" / "tables" / "predictions.csv")
+    turn = table[table["kind"] == "turning"].set_index("metric")["error"]
+    assert turn["tactical_diameter_m"] < -5  # weaker yaw damping: a tighter turn
+    assert "turning_35_starboard: advance_pct" in result.stdout
+    assert "outside the training states: " in result.stdout
+    assert "**Extrapolation.**" in (tmp_path / "out" / "report.md").read_text()
+    again = _validate(files, "weak", tmp_path / "out")
+    assert again.exit_code == 2 and "exists" in again.stderr
