@@ -210,3 +210,27 @@ def test_subset_regression_refits_on_the_rows_of_the_chosen_trials():
     stranger = simulate(ship, Turning(0.3), duration=60)
     with pytest.raises(InputError, match="not among"):
         regress([stranger])
+
+
+def test_least_squares_predictions_do_not_depend_on_the_added_masses():
+    # Y and N share their terms, so an OLS fit absorbs the mass matrix: coefficients fitted
+    # with other added masses differ but predict the same motions (docs/ship_files.md).
+    ship = mariner()
+    scaled = {k: 1.7 * v for k, v in ship.added_mass.items()}
+    other = dataclasses.replace(
+        ship, added_mass=MappingProxyType(scaled | {"Nvdot": -2e-4, "Yrdot": -3e-4})
+    )
+    trials = list(training_trials()[:2])
+    fitted = [
+        fit_problem(build_problem(trials, assumed, "central4"), assumed, "ols").vector()
+        for assumed in (ship, other)
+    ]
+    assert not np.allclose(fitted[0], fitted[1], rtol=1e-3)
+    turn = Turning(math.radians(20))
+    predicted = [
+        simulate(assumed, turn, duration=120, coefficients=coefficients).data
+        for assumed, coefficients in zip((ship, other), fitted, strict=True)
+    ]
+    np.testing.assert_allclose(predicted[0], predicted[1], rtol=1e-7, atol=1e-7)
+    mismatched = simulate(other, turn, duration=120, coefficients=fitted[0]).data
+    assert not np.allclose(mismatched, predicted[0], rtol=1e-3, atol=1e-3)
