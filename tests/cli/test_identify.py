@@ -1,6 +1,7 @@
 """``shipid identify``: files in, coefficients out; bad input ends with exit 2 and no file."""
 
 import json
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -195,3 +196,15 @@ def test_per_trial_approach_speeds_agree_when_every_trial_approaches_at_u0(trial
     assert ship.keys() == trial.keys()
     np.testing.assert_allclose(list(trial.values()), list(ship.values()), rtol=1e-9, atol=1e-15)
     assert run(*trial_files, "--approach-speed", "mean").exit_code == 2
+
+
+def test_a_ship_without_coefficients_gets_collinearity_and_sign_checks(trial_files, tmp_path):
+    text = (resources.files("shipid.ships") / "mariner.toml").read_text()
+    bare = tmp_path / "bare.toml"
+    without = text[: text.index("[coefficients]")]  # the sign is then the ship file's to give
+    bare.write_text(without.replace("[rudder]\n", "[rudder]\nstarboard_sign = -1\n"))
+    result = run(*trial_files, "--ship", bare, "--method", "ols", "--out", tmp_path / "c.json")
+    assert result.exit_code == 0, result.output
+    told = said(result)
+    assert "no reference coefficients" in told and "median error" not in told
+    assert "condition number" in told and "sign checks passed: Yv, Nr, Nv, Xvv, Nd, Yd" in told

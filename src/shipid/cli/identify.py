@@ -14,6 +14,8 @@ from shipid.errors import InputError
 from shipid.identification.names import DERIVATIVE_NAMES, METHOD_NAMES
 
 if TYPE_CHECKING:
+    from rich.table import Table
+
     from shipid.identification import IdentifiedCoefficients
 
 T = TypeVar("T")
@@ -186,7 +188,7 @@ def identify_command(
         result.write_json(temporaries[0])
         if table is not None:
             result.write_table(temporaries[1])
-    _print_summary(result, out, table)
+    _print_summary(result, out, table, loaded.starboard_rudder_sign())
 
 
 def _flagged(flag: str, build: Callable[..., T], *args: Any, **kwargs: Any) -> T:
@@ -197,48 +199,61 @@ def _flagged(flag: str, build: Callable[..., T], *args: Any, **kwargs: Any) -> T
         raise InputError(f"{flag}: {error}") from None
 
 
-def _print_summary(result: IdentifiedCoefficients, out: Path, table: Path | None) -> None:
-    import pandas as pd
-    from rich.table import Table
+def _print_summary(
+    result: IdentifiedCoefficients, out: Path, table: Path | None, starboard_sign: float
+) -> None:
+    from shipid.identification.checks import describe_checks, physical_checks
 
     if result.refinement is not None:
         console.print(result.refinement.message)
     if result.uncertainty is not None and result.uncertainty.undetermined:
         undetermined = ", ".join(result.uncertainty.undetermined)
         console.print(f"undetermined (standard error above 100 %): {undetermined}")
-    grid = Table(
-        title=f"{result.method}, {str(result.settings['derivative']).partition('(')[0]} "
-        "derivatives: "
-        f"errors against {result.ship or 'no reference'}"
-    )
-    for column in (
-        "equation",
-        "median error (%)",
-        "worst error (%)",
-        "worst",
-        "condition number",
-        "largest VIF",
-    ):
-        grid.add_column(column, justify="right")
-    for equation, row in result.equation_summary().iterrows():
-        errors = (
-            ("—", "—", "—")
-            if pd.isna(row["worst"])
-            else (f"{row['median_error_pct']:.3g}", f"{row['worst_error_pct']:.3g}", row["worst"])
-        )
-        collinearity = (
-            ("", "")
-            if pd.isna(row["largest_vif_column"])
-            else (
-                f"{row['condition_number']:.3g}",
-                f"{row['largest_vif']:.3g} ({row['largest_vif_column']})",
-            )
-        )
-        grid.add_row(str(equation), *errors, *collinearity)
-    console.print(grid)
+    console.print(_equation_grid(result))
     summary = result.summary()
     if summary["n_above_10pct"]:
         console.print(f"{summary['n_above_10pct']} coefficient(s) more than 10 % off")
-    for line in result.flag_summary():
+    checks = physical_checks(result.values, starboard_sign)
+    for line in result.flag_summary() + describe_checks(checks):
         console.print(line)
     console.print(f"wrote {out}" + (f" and {table}" if table else ""))
+
+
+def _equation_grid(result: IdentifiedCoefficients) -> Table:
+    """Per equation: the errors against the ship's reference coefficients (if it has them),
+    the condition number and the largest variance inflation factor."""
+    from rich.table import Table
+
+    rows = result.equation_summary()
+    compared = bool(rows["worst"].notna().any())
+    derivative = str(result.settings["derivative"]).partition("(")[0]
+    against = f"errors against {result.ship}" if compared else "no reference coefficients"
+    grid = Table(title=f"{result.method}, {derivative} derivatives: {against}")
+    errors = ("median error (%)", "worst error (%)", "worst") if compared else ()
+    for column in ("equation", *errors, "condition number", "largest VIF"):
+        grid.add_column(column, justify="right")
+    for equation, row in rows.iterrows():
+        missing = row.isna()
+        if not compared and missing["largest_vif_column"]:
+            continue  # the all-equations row holds errors only
+        cells = [str(equation)]
+        if compared:
+            cells += (
+                ["—", "—", "—"]
+                if missing["worst"]
+                else [
+                    f"{row['median_error_pct']:.3g}",
+                    f"{row['worst_error_pct']:.3g}",
+                    row["worst"],
+                ]
+            )
+        cells += (
+            ["", ""]
+            if missing["largest_vif_column"]
+            else [
+                f"{row['condition_number']:.3g}",
+                f"{row['largest_vif']:.3g} ({row['largest_vif_column']})",
+            ]
+        )
+        grid.add_row(*cells)
+    return grid

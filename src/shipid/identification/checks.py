@@ -86,3 +86,17 @@ def physical_checks(values: Mapping[str, float], starboard_sign: float) -> list[
             )
         )
     return checks
+
+
+def describe_checks(checks: list[PhysicalCheck]) -> list[str]:
+    """The checks as lines to print: one per failed check, then the passed ones together."""
+    lines = [
+        f"sign check FAILED: {c.name} = {c.value:+.4g}, expected {c.expected} ({c.meaning}); "
+        "the trials did not determine it, or the model form is not the ship's"
+        for c in checks
+        if not c.passed
+    ]
+    passed = [c.name for c in checks if c.passed]
+    if passed:
+        lines.append(f"sign checks passed: {', '.join(passed)}")
+    return lines
