@@ -5,9 +5,16 @@ import numpy as np
 import pytest
 
 from shipid import Turning, ZigZag
+from shipid.errors import InputError
 from shipid.simulate import simulate
 from shipid.terms import COEFFICIENT_NAMES
-from shipid.validation import compare_measured, find_repeats, validate
+from shipid.validation import (
+    StateEnvelope,
+    approach_speed,
+    compare_measured,
+    find_repeats,
+    validate,
+)
 
 
 def test_reference_coefficients_validate_perfectly(mariner):
@@ -101,3 +108,22 @@ def test_records_of_the_same_manoeuvre_are_paired_and_their_difference_measured(
     assert tc.differences["advance_pct"] == pytest.approx(
         100 * (repeat_advance - advance) / advance
     )
+
+
+def test_a_replay_is_expanded_about_the_speed_the_coefficients_were_identified_about(mariner):
+    # The record starts 0.4 m/s above U0 and slows during its approach: its own approach
+    # speed is not the U0 its (true) coefficients are expanded about.
+    initial = np.array([0.4, 0, 0, 0, 0, 0, 0])
+    plan = ZigZag(math.radians(20), math.radians(20), execute_time=20)
+    record = simulate(mariner, plan, duration=300, rate=2, initial=initial)
+    assert approach_speed(record) - mariner.U0 > 0.2
+    coefficients = mariner.coefficient_vector()
+    (about_ship,) = compare_measured(mariner, coefficients, [record], approach="ship")
+    (about_trial,) = compare_measured(mariner, coefficients, [record], approach="trial")
+    assert about_ship.heading_rmse_deg < 0.01
+    assert about_trial.heading_rmse_deg > 0.1
+    start = 0.4 / (mariner.U0 + 0.4)  # u' = du / U of the first sample, about U0
+    assert StateEnvelope.of(mariner, [record], "ship").high[0] == pytest.approx(start)
+    assert StateEnvelope.of(mariner, [record], "trial").high[0] < start - 0.02
+    with pytest.raises(InputError, match="approach must be one of ship, trial"):
+        compare_measured(mariner, coefficients, [record], approach="mean")

@@ -159,6 +159,24 @@ def approach_speed(trial: Trial) -> float:
     return float(np.mean(trial.u[: max(k, 1)]))
 
 
+APPROACHES: tuple[str, str] = ("ship", "trial")
+"""About which speed a model is expanded for a trial: the ship's U0, or the trial's own
+approach speed (:func:`approach_speed`); as the coefficients were identified
+(:class:`shipid.identification.Pipeline` ``approach``)."""
+
+
+def check_approach(approach: str) -> None:
+    """Raise :class:`InputError` unless ``approach`` is one of :data:`APPROACHES`."""
+    if approach not in APPROACHES:
+        raise InputError(f"approach must be one of {', '.join(APPROACHES)}, got {approach!r}")
+
+
+def expanded_about(ship: Ship, trial: Trial, approach: str = "trial") -> Ship:
+    """``ship`` with U0 the speed its model is expanded about for ``trial`` (:data:`APPROACHES`)."""
+    check_approach(approach)
+    return replace(ship, U0=approach_speed(trial)) if approach == "trial" else ship
+
+
 def measured_rudder(trial: Trial, max_angle: float) -> RudderSequence:
     """The trial's commanded rudder as a rudder sequence on its own time axis (from 0).
 
@@ -181,18 +199,21 @@ def predict_measured(
     *,
     closed_loop: bool = False,
     max_step: float = 0.05,
+    approach: str = "trial",
 ) -> Trial:
     """Simulate a measured trial from its measured initial state.
 
-    The ship is expanded about the trial's own approach speed (:func:`approach_speed`) and
-    the record starts from the measured first sample (position, heading, u, v, r, rudder
-    angle).  Open loop (default), the rudder follows the trial's ``delta_c`` through the
-    ship's actuator (:func:`measured_rudder`).  ``closed_loop`` replays a zig-zag as the
-    manoeuvre it was (:func:`measured_zigzag`): the rudder is reversed when the *predicted*
-    heading reaches the check angle, so overshoots compare like with like.  Samples at the
-    trial's own interval from t = 0; raises :class:`InputError` if the simulation diverges.
+    The ship is expanded about the trial's own approach speed (:func:`approach_speed`), or
+    about its U0 with ``approach="ship"`` (:func:`expanded_about`: as the coefficients were
+    identified), and the record starts from the measured first sample (position, heading,
+    u, v, r, rudder angle).  Open loop (default), the rudder follows the trial's ``delta_c``
+    through the ship's actuator (:func:`measured_rudder`).  ``closed_loop`` replays a zig-zag
+    as the manoeuvre it was (:func:`measured_zigzag`): the rudder is reversed when the
+    *predicted* heading reaches the check angle, so overshoots compare like with like.
+    Samples at the trial's own interval from t = 0; raises :class:`InputError` if the
+    simulation diverges.
     """
-    own = replace(ship, U0=approach_speed(trial))
+    own = expanded_about(ship, trial, approach)
     interval = trial.sample_interval
     manoeuvre: Manoeuvre = (
         measured_zigzag(trial, ship)
@@ -233,17 +254,20 @@ def compare_measured(
     trials: Sequence[Trial],
     envelope: StateEnvelope | None = None,
     progress: Callable[[int, int], None] = lambda done, total: None,
+    approach: str = "trial",
 ) -> list[MeasuredComparison]:
-    """Predict each measured trial (:func:`predict_measured`) and compare it with the record.
+    """Predict each measured trial (:func:`predict_measured`, expanded about ``approach``)
+    and compare it with the record.
 
     A turn is replayed with its measured rudder and judged up to its second order (the
     pull-out that ends it); a zig-zag is flown closed loop (:func:`measured_zigzag`) over its
     whole record.  A divergent prediction is reported, not raised.  ``progress(done, total)``
     is called after each trial.
     """
+    check_approach(approach)
     comparisons = []
     for trial in trials:
-        comparisons.append(_compare_measured(ship, coefficients, trial, envelope))
+        comparisons.append(_compare_measured(ship, coefficients, trial, envelope, approach))
         progress(len(comparisons), len(trials))
     return comparisons
 
@@ -253,12 +277,13 @@ def _compare_measured(
     coefficients: NDArray[np.float64],
     trial: Trial,
     envelope: StateEnvelope | None,
+    approach: str,
 ) -> MeasuredComparison:
     stop = _turn_end(trial)
     kind = "turning" if stop is not None else "zigzag"
     try:
         predicted: Trial | None = predict_measured(
-            ship, coefficients, trial, closed_loop=kind == "zigzag"
+            ship, coefficients, trial, closed_loop=kind == "zigzag", approach=approach
         )
         problem = None
     except InputError as err:
@@ -458,20 +483,24 @@ class StateEnvelope:
     ----------
     low, high : ndarray, shape (4,)
         Smallest and largest u', v', r' and delta (rad) over the training samples.
+    approach : str
+        The speed the states are primed about (:func:`expanded_about`).
     """
 
     low: NDArray[np.float64]
     high: NDArray[np.float64]
+    approach: str = "trial"
 
     @classmethod
-    def of(cls, ship: Ship, trials: Sequence[Trial]) -> StateEnvelope:
-        """The envelope of ``trials``, each primed about its own approach speed."""
-        primed = np.vstack([_primed(ship, trial) for trial in trials])
-        return cls(primed.min(axis=0), primed.max(axis=0))
+    def of(cls, ship: Ship, trials: Sequence[Trial], approach: str = "trial") -> StateEnvelope:
+        """The envelope of ``trials``, each primed about the speed of ``approach``
+        (:func:`expanded_about`)."""
+        primed = np.vstack([_primed(ship, trial, approach) for trial in trials])
+        return cls(primed.min(axis=0), primed.max(axis=0), approach)
 
     def outside(self, trial: Trial, ship: Ship, margin: float = 0.1) -> tuple[str, ...]:
         """One message per variable that leaves the envelope by more than ``margin`` of its span."""
-        primed = _primed(ship, trial)
+        primed = _primed(ship, trial, self.approach)
         span = self.high - self.low
         messages = []
         for k, name in enumerate(("u'", "v'", "r'", "delta")):
@@ -484,7 +513,8 @@ class StateEnvelope:
         return tuple(messages)
 
 
-def _primed(ship: Ship, trial: Trial) -> NDArray[np.float64]:
-    """Samples of (u', v', r', delta) of a trial about its own approach speed, shape (n, 4)."""
-    up, vp, rp, _ = ship.model.primes(trial.u, trial.v, trial.r, approach_speed(trial), ship.L)
+def _primed(ship: Ship, trial: Trial, approach: str) -> NDArray[np.float64]:
+    """Samples of (u', v', r', delta) of a trial, expanded about ``approach``, shape (n, 4)."""
+    speed = expanded_about(ship, trial, approach).U0
+    up, vp, rp, _ = ship.model.primes(trial.u, trial.v, trial.r, speed, ship.L)
     return np.column_stack([up, vp, rp, trial.delta])

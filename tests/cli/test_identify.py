@@ -193,6 +193,8 @@ def test_per_trial_approach_speeds_agree_when_every_trial_approaches_at_u0(trial
         result = run(*trial_files, "--method", "ols", "--out", out, "--approach-speed", approach)
         assert result.exit_code == 0, result.output
     ship, trial = (load_coefficients(out) for out in outs)
+    said_about = [json.loads(out.read_text())["settings"]["approach_speed"] for out in outs]
+    assert said_about == ["ship", "trial"]  # what `shipid validate` expands the replays about
     assert ship.keys() == trial.keys()
     np.testing.assert_allclose(list(trial.values()), list(ship.values()), rtol=1e-9, atol=1e-15)
     assert run(*trial_files, "--approach-speed", "mean").exit_code == 2

@@ -3,6 +3,7 @@
 import json
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 from typer.testing import CliRunner
@@ -69,3 +70,36 @@ def test_wrong_coefficients_show_and_the_turn_is_flagged_outside_the_training(fi
     assert "**Extrapolation.**" in (tmp_path / "out" / "report.md").read_text()
     again = _validate(files, "weak", tmp_path / "out")
     assert again.exit_code == 2 and "exists" in again.stderr
+
+
+def test_the_replay_is_expanded_about_the_speed_the_file_says(tmp_path):
+    # A record approaching 0.4 m/s above U0: true coefficients identified about U0 replay it
+    # only when expanded about U0 (settings.approach_speed = "ship", as `identify` writes).
+    ship = mariner()
+    record = simulate(
+        ship,
+        ZigZag(math.radians(20), math.radians(20), execute_time=20),
+        duration=300,
+        rate=2,
+        initial=np.array([0.4, 0, 0, 0, 0, 0, 0]),
+    )
+    (trial,) = write_trials(tmp_path, [record])
+    worst = {}
+    for approach in ("ship", "trial", "mean"):
+        coefficients = tmp_path / f"{approach}.json"
+        settings = {"approach_speed": approach}
+        coefficients.write_text(
+            json.dumps({"coefficients": dict(ship.coefficients), "settings": settings})
+        )
+        out = tmp_path / f"out-{approach}"
+        result = runner.invoke(
+            app, ["validate", str(trial), "--coefficients", str(coefficients), "--out", str(out)]
+        )
+        if approach == "mean":
+            assert result.exit_code == 2 and "settings.approach_speed" in result.stderr
+            assert not out.exists()
+            continue
+        assert result.exit_code == 0, result.output
+        table = pd.read_csv(out / "tables" / "predictions.csv")
+        worst[approach] = table["heading_rmse_deg"].max()
+    assert worst["ship"] < 0.01 < 0.1 < worst["trial"]

@@ -36,15 +36,14 @@ def validate_command(
     """Predict each measured trial from its measured initial state with the identified
     coefficients (turns with their measured rudder, zig-zags closed loop) and compare the
     IMO metrics; writes a report, a table and a figure per trial."""
-    from shipid.jobs.validate import validate_measured, write_validation
-    from shipid.ship import load_ship_with
+    from shipid.jobs.validate import fitted_ship, validate_measured, write_validation
     from shipid.trial import Trial
 
-    fitted = load_ship_with(ship, coefficients)
+    fitted, approach = fitted_ship(ship, coefficients)
     trials = [Trial.read(path) for path in trial_files]
     trained = [Trial.read(path) for path in training or []]
     with shown_warnings(), progress("predicting the trials") as report:
-        comparisons = validate_measured(fitted, trials, trained, progress=report)
+        comparisons = validate_measured(fitted, trials, trained, report, approach)
     folder = write_validation(comparisons, fitted, out, force=force)
     for c in comparisons:
         errors = ", ".join(f"{k} {v:+.2f}" for k, v in c.errors.items() if not k.endswith("_L"))

@@ -274,6 +274,7 @@ class Pipeline:
             for message in check_identifiable(problem) + check_noise(trials, self.derivative):
                 warnings.warn(message, IdentifiabilityWarning, stacklevel=2)
         result, C, epsilon = self._regression(problem, ship, remedy, report)
+        result = replace(result, settings={**result.settings, "approach_speed": self.approach})
         result = result.with_regression_errors(
             {
                 name: error

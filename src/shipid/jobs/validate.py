@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from shipid.document import Document
+from shipid.errors import InputError
 from shipid.files import staged_directory
 from shipid.jobs.casestudy.report import (
     PREDICTION_RULES,
@@ -26,9 +27,29 @@ from shipid.jobs.casestudy.report import (
     summary_table,
 )
 from shipid.plotting import save_figure
-from shipid.ship import Ship
+from shipid.ship import Ship, load_ship_with, read_coefficient_document
 from shipid.trial import Trial
-from shipid.validation import MeasuredComparison, StateEnvelope, compare_measured
+from shipid.validation import (
+    MeasuredComparison,
+    StateEnvelope,
+    check_approach,
+    compare_measured,
+)
+
+
+def fitted_ship(ship: str | Path, coefficients: str | Path) -> tuple[Ship, str]:
+    """The ship with the coefficient file's coefficients, and the speed they were identified
+    about (``settings.approach_speed``, :data:`shipid.validation.APPROACHES`; ``"trial"`` when
+    the file does not say)."""
+    fitted = load_ship_with(ship, coefficients)
+    document, _ = read_coefficient_document(coefficients, model=fitted.model)
+    settings = document.get("settings")
+    approach = settings.get("approach_speed", "trial") if isinstance(settings, dict) else "trial"
+    try:
+        check_approach(approach)
+    except InputError as err:
+        raise InputError(f"{coefficients}: settings.approach_speed: {err}") from None
+    return fitted, approach
 
 
 def validate_measured(
@@ -36,12 +57,16 @@ def validate_measured(
     trials: Sequence[Trial],
     training: Sequence[Trial] = (),
     progress: Callable[[int, int], None] = lambda done, total: None,
+    approach: str = "trial",
 ) -> list[MeasuredComparison]:
-    """Predict every trial with the ship's coefficients and compare it with the record; a
-    prediction that leaves the states the ``training`` trials covered (if given) is flagged
-    (:attr:`MeasuredComparison.outside_training`)."""
-    envelope = StateEnvelope.of(ship, training) if training else None
-    return compare_measured(ship, ship.coefficient_vector(), trials, envelope, progress)
+    """Predict every trial with the ship's coefficients, expanded about ``approach`` as they
+    were identified (:func:`shipid.validation.expanded_about`), and compare it with the
+    record; a prediction that leaves the states the ``training`` trials covered (if given) is
+    flagged (:attr:`MeasuredComparison.outside_training`)."""
+    envelope = StateEnvelope.of(ship, training, approach) if training else None
+    return compare_measured(
+        ship, ship.coefficient_vector(), trials, envelope, progress, approach=approach
+    )
 
 
 def write_validation(
