@@ -2,6 +2,7 @@
 
 import json
 import math
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -103,3 +104,18 @@ def test_the_replay_is_expanded_about_the_speed_the_file_says(tmp_path):
         table = pd.read_csv(out / "tables" / "predictions.csv")
         worst[approach] = table["heading_rmse_deg"].max()
     assert worst["ship"] < 0.01 < 0.1 < worst["trial"]
+
+
+def test_training_trials_may_be_given_as_a_folder(files, tmp_path):
+    folder = tmp_path / "training"
+    folder.mkdir()
+    shutil.copy(files["training"][0], folder)
+    result = _validate(files, "weak", tmp_path / "out", "--training", str(folder))
+    assert result.exit_code == 0, result.output
+    assert "training states from 1 trial(s): zigzag_10_10_starboard" in result.stdout
+    assert "outside the training states: " in result.stdout
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    refused = _validate(files, "weak", tmp_path / "none", "--training", str(empty))
+    assert refused.exit_code == 2 and "no trial files" in refused.stderr
+    assert not (tmp_path / "none").exists()

@@ -27,8 +27,9 @@ def validate_command(
     training: Annotated[
         list[Path] | None,
         typer.Option(
-            help="The trials the coefficients were identified from (repeat the option): "
-            "predictions leaving the states they covered are flagged."
+            help="The trials the coefficients were identified from, a file or a folder of "
+            "them (repeat the option per file): predictions leaving the states they covered "
+            "are flagged."
         ),
     ] = None,
     force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
@@ -41,7 +42,10 @@ def validate_command(
 
     fitted, approach = fitted_ship(ship, coefficients)
     trials = [Trial.read(path) for path in trial_files]
-    trained = [Trial.read(path) for path in training or []]
+    trained = [Trial.read(path) for path in _trial_files(training or [])]
+    if trained:
+        names = ", ".join(trial.name for trial in trained)
+        console.print(f"training states from {len(trained)} trial(s): {names}")
     with shown_warnings(), progress("predicting the trials") as report:
         comparisons = validate_measured(fitted, trials, trained, report, approach)
     folder = write_validation(comparisons, fitted, out, force=force)
@@ -51,3 +55,19 @@ def validate_command(
         flags = f"; outside the training states: {flags}" if flags else ""
         console.print(f"{c.name}: {c.problem or errors}{flags}")
     console.print(f"report written to {folder}/report.html")
+
+
+def _trial_files(paths: list[Path]) -> list[Path]:
+    """The paths, each folder replaced by the trial files (.csv, .parquet) in it."""
+    from shipid.errors import InputError
+
+    files = []
+    for path in paths:
+        if not path.is_dir():
+            files.append(path)
+            continue
+        found = sorted(p for p in path.iterdir() if p.suffix in (".csv", ".parquet"))
+        if not found:
+            raise InputError(f"--training {path}: no trial files (.csv, .parquet) in the folder")
+        files.extend(found)
+    return files
