@@ -27,7 +27,7 @@ from shipid.jobs.casestudy.report import (
     summary_table,
 )
 from shipid.plotting import save_figure
-from shipid.ship import Ship, load_ship_with, read_coefficient_document
+from shipid.ship import Ship, load_ship, read_coefficient_document
 from shipid.trial import Trial
 from shipid.validation import (
     MeasuredComparison,
@@ -41,8 +41,9 @@ def fitted_ship(ship: str | Path, coefficients: str | Path) -> tuple[Ship, str]:
     """The ship with the coefficient file's coefficients, and the speed they were identified
     about (``settings.approach_speed``, :data:`shipid.validation.APPROACHES`; ``"trial"`` when
     the file does not say)."""
-    fitted = load_ship_with(ship, coefficients)
-    document, _ = read_coefficient_document(coefficients, model=fitted.model)
+    loaded = load_ship(ship)
+    document, values = read_coefficient_document(coefficients, model=loaded.model)
+    fitted = loaded.with_coefficients(values)
     settings = document.get("settings")
     approach = settings.get("approach_speed", "trial") if isinstance(settings, dict) else "trial"
     try:

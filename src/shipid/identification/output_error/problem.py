@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Sequence
-from dataclasses import replace
 from functools import partial
 from typing import Any
 
@@ -33,7 +32,7 @@ from shipid.noise import MOTION
 from shipid.ship import Ship
 from shipid.simulate import initial_state, simulate, simulate_sensitivities
 from shipid.trial import COLUMNS, Trial
-from shipid.validation import approach_speed
+from shipid.validation import expanded_about
 
 STATE_OF_CHANNEL = (3, 4, 5, 0, 1, 2)
 """Index in ``[du, v, r, x, y, psi, delta]`` of each channel of :data:`~shipid.noise.MOTION`."""
@@ -89,10 +88,7 @@ class OutputErrorProblem:
             )
         self.ship = ship
         self.settings = settings
-        self.ships = [
-            replace(ship, U0=approach_speed(t)) if settings.approach_speed == "trial" else ship
-            for t in self.trials
-        ]
+        self.ships = [expanded_about(ship, t, settings.approach_speed) for t in self.trials]
         self.segments = [
             s
             for i, trial in enumerate(self.trials)
