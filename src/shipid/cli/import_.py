@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from shipid.cli._app import app, console, error_console, reports_input_errors
+from shipid.cli._app import app, console, reports_input_errors, warn
 
 
 @app.command("import")
@@ -41,9 +41,7 @@ def import_command(
         for trial in trials:
             trial.write(stage / f"{trial.name}.csv")
     for warning in caught:
-        error_console.print(
-            f"[bold yellow]warning:[/] {warning.message}", highlight=False, soft_wrap=True
-        )
+        warn(str(warning.message))
     for trial in trials:
         console.print(describe_import(trial, format_), highlight=False, soft_wrap=True)
     console.print(f"wrote {len(trials)} trial(s) to {out}")
