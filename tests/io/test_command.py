@@ -60,3 +60,14 @@ def test_orders_smaller_than_min_step_are_noise():
         reconstruct_command(t, delta)
     command = reconstruct_command(t, delta, min_step=np.radians(0.2))
     assert np.degrees(command[-1]) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("rate_deg_s", [2.32, 2.5, 5.0])
+def test_command_steps_at_the_last_sample_before_the_ramp(rate_deg_s):
+    """At 1 Hz the smoothed rate starts a ramp's core a sample early, while the rudder still
+    rests: the command must not step before the rudder leaves its plateau."""
+    t = np.arange(200.0)
+    ramps = np.clip((t - 60) * rate_deg_s, 0, 10) + np.clip((120 - t) * rate_deg_s, -20, 0)
+    command = reconstruct_command(t, np.radians(ramps))
+    steps = np.flatnonzero(np.diff(command)) + 1
+    np.testing.assert_array_equal(steps, [60, 120])  # delta is still 0 and 10 deg there

@@ -132,8 +132,12 @@ def _levels(
 
 
 def _start(delta: NDArray[np.float64], first: int, before: float, tolerance: float) -> int:
-    """The last sample before the ramp's core still within ``tolerance`` of ``before``."""
+    """The last sample still within ``tolerance`` of ``before`` before the rudder leaves it
+    for the ramp whose core starts at ``first``: the smoothed rate may start the core a
+    sample or two early (while the rudder still rests), or late."""
     i = first
+    while i + 1 < len(delta) and abs(delta[i + 1] - before) <= tolerance:
+        i += 1
     while i > 0 and abs(delta[i] - before) > tolerance:
         i -= 1
     return i
