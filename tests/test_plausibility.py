@@ -39,6 +39,7 @@ def _zigzag():
         (_zigzag, {"psi": np.degrees}, "column 'psi' looks like degrees"),
         (_turn, {"r": np.degrees}, "column 'r' looks like deg/s: r is 57.3 x dpsi/dt"),
         (_zigzag, {"r": lambda r: 5 * r}, "columns 'psi' and 'r' disagree"),
+        (_turn, {"r": lambda r: 1e-3 * r}, "columns 'psi' and 'r' disagree"),  # r barely turns
         (_zigzag, {"delta": np.degrees}, "column 'delta' reaches"),
         (_zigzag, {"delta_c": np.degrees}, "column 'delta_c' reaches"),
         (_zigzag, {"delta_c": np.zeros_like}, "the command does not describe this rudder"),

@@ -288,7 +288,8 @@ def _check_velocity_frame(data: NDArray[np.float64], source: str) -> None:
             f"{source}: columns 'u', 'v' look earth-fixed: integrated as they are they follow "
             f"x, y within {errors['earth']:.3g} m, rotated from body axes within "
             f"{errors['body']:.3g} m, over a {length:.3g} m track; trials carry body-fixed u "
-            "(forward) and v (to starboard), m/s"
+            "(forward) and v (to starboard), m/s (if imported as earth-fixed, they may have been "
+            "body-fixed already)"
         )
 
 
@@ -345,7 +346,7 @@ def _check_heading(data: NDArray[np.float64], source: str) -> None:
             f"{source}: column 'psi' jumps by {math.degrees(steps[row - 1]):.4g} deg at row "
             f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg"
         )
-    if not low <= ratio <= high and min(largest_change, largest_integral) >= MIN_TURN:
+    if not low <= ratio <= high:  # either channel turns (``turning``), the other not alike
         raise InputError(
             f"{source}: columns 'psi' and 'r' disagree: dpsi/dt is {ratio:.3g} x r "
             f"({evidence}); dpsi/dt must equal r"
@@ -363,5 +364,6 @@ def _check_yaw_rate(data: NDArray[np.float64], source: str, length: float) -> No
         raise InputError(
             f"{source}: column 'r' reaches {data[row, _R]:.4g} rad/s at row {row}, "
             f"r' = |r| L / U = {r_prime[row]:.3g} > {MAX_R_PRIME:g} (a turning radius under "
-            "L/3): it looks like deg/s, but trials carry rad/s"
+            "L/3): r looks like deg/s (trials carry rad/s), or U is too low for this ship "
+            "(a speed unit, or a model test not Froude-scaled to the ship's length)"
         )

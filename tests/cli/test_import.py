@@ -84,7 +84,7 @@ def test_bad_format_and_warning(tmp_path):
     assert not (tmp_path / "out").exists()
     earth = write_format(tmp_path / "earth.toml", frame={"velocities": "earth"})
     warned = run("import", first, "--format", earth, "--ship", "mariner", "--out", tmp_path / "out")
-    assert warned.exit_code == 0 and "warning: channels u, v" in warned.output  # no markup
+    assert warned.exit_code == 0 and "warning: " in warned.output and "[bold" not in warned.output
     assert "channels u, v are declared earth-fixed" in said(warned)
 
 

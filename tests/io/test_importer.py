@@ -20,6 +20,8 @@ from shipid.simulate import simulate
 from shipid.trial import COLUMNS, Trial
 from support import (
     SOURCE_NAMES,
+    lacking_format,
+    lacking_source,
     mariner,
     source_columns,
     write_format,
@@ -736,3 +738,34 @@ def test_bad_geodetic_positions_are_named(tmp_path):
             columns={"x": None, "y": None, "lat": "LAT", "lon": "LON"},
             units={"x": None, "y": None, "lat": "rad", "lon": "rad"},
         )
+
+
+def test_with_the_ship_a_wrong_froude_factor_warns_and_a_wrong_unit_is_refused(tmp_path):
+    ship, model = load_ship("mariner"), source_columns(zigzag())
+    root = math.sqrt(25.0)
+    for name, factor in zip(
+        SOURCE_NAMES, [root, 25, 25, 1, root, root, 1 / root, 1, 1], strict=True
+    ):
+        model[name] = model[name] / factor  # the trial at model scale 1:25
+    path = write_source(tmp_path / "run1.txt", model)
+    right = write_format(tmp_path / "right.toml", scale={"froude_factor": 25.0})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        import_trial(path, right, starboard_rudder=ship)
+    wrong = write_format(tmp_path / "wrong.toml", scale={"froude_factor": 20.0})
+    with pytest.warns(TrialConsistencyWarning, match=r"run1\.txt: the approach speed is 6\.9"):
+        import_trial(path, wrong, starboard_rudder=ship)  # speeds sqrt(20 / 25) = 0.89 times
+    positions = lacking_source(zigzag(), "uv")
+    millimetres = write_source(tmp_path / "run2.txt", positions | {"X": 1e3 * positions["X"]})
+    track = lacking_format(tmp_path / "track.toml", "uv")
+    with pytest.raises(InputError, match=r"run2\.txt: the approach speed is .* 1e\+03 times"):
+        import_trial(millimetres, track, starboard_rudder=ship)  # x in mm declared m
+
+
+def test_with_the_ship_an_approach_drifting_sideways_is_refused(tmp_path):
+    positions = lacking_source(zigzag(), "uv")
+    swapped = positions | {"X": positions["Y"], "Y": positions["X"]}
+    path = write_source(tmp_path / "run1.txt", swapped)
+    track = lacking_format(tmp_path / "track.toml", "uv")
+    with pytest.raises(InputError, match=r"run1\.txt: the approach .* drifts at 89\.9 deg"):
+        import_trial(path, track, starboard_rudder=load_ship("mariner"))

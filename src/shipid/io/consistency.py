@@ -4,7 +4,10 @@ Measured files are easy to describe wrongly (earth-fixed velocities declared bod
 declared rad/s).  These checks compare channels that must agree and report what does not:
 a suspected frame mix-up is a :class:`TrialConsistencyWarning` (``warnings.warn``, which the
 CLI prints); velocities that follow the track in neither frame (a wrong speed or course unit),
-or a yaw rate off from dpsi/dt by the degree factor, are an :class:`InputError`.
+or a yaw rate off from dpsi/dt by the degree factor, are an :class:`InputError`.  With the
+ship known, the straight approach before the first rudder order is checked too: its speed
+against the ship's U0 (a wrong length unit or Froude factor) and its drift angle (a wrong
+velocity frame, or swapped positions).
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shipid.errors import InputError
+from shipid.metrics import execute_index
 from shipid.plausibility import (
     MIN_TURN,
     frame_looks_wrong,
@@ -23,16 +27,67 @@ from shipid.plausibility import (
     heading_and_rate_integral,
     rate_ratio,
 )
+from shipid.trial import Trial
 
 YAW_MISMATCH = 0.25  # relative RMS difference of r and dpsi/dt that warrants a warning
 TRACK_MISFIT = 0.25  # largest track error, in track lengths, of velocities in either frame
 GROUND_MISFIT = 0.05  # the same for speed and course over ground, which no current offsets
 # (measured: under 0.016 for the KVLCC2 and MMG trials; half the track for knots read as m/s,
 # 0.07 for a zig-zag's course over ground in rad read as deg)
+APPROACH_SPEED_WARN = 0.05  # relative difference of the approach speed from U0 worth a warning
+APPROACH_SPEED_RANGE = (0.5, 2.0)  # approach speed over U0 beyond which the trial is refused
+MAX_APPROACH_DRIFT = math.radians(15)  # rad: mean drift angle of a plausible straight approach
+MIN_APPROACH_SAMPLES = 5
 
 
 class TrialConsistencyWarning(UserWarning):
     """Imported channels disagree with each other (e.g. the velocity frame looks wrong)."""
+
+
+def check_approach(trial: Trial, U0: float, source: str) -> None:
+    """Check the straight approach before the trial's first rudder order (at least
+    :data:`MIN_APPROACH_SAMPLES` samples, else nothing is checked) against the ship.
+
+    Its mean drift angle atan2(v, u) beyond :data:`MAX_APPROACH_DRIFT` (a straight run drifts
+    a few degrees at most, in a current too) is an :class:`InputError`: the velocity frame,
+    the heading or the positions' mapping is wrong.  Its mean speed U against the ship's
+    ``U0`` (m/s): a ratio outside :data:`APPROACH_SPEED_RANGE` is an :class:`InputError` (a
+    length or speed unit, or the Froude factor, is wrong); off by more than
+    :data:`APPROACH_SPEED_WARN`, a :class:`TrialConsistencyWarning` (trials may be run at
+    other speeds; a Froude factor off by a factor k scales the speeds by sqrt(k)).
+    """
+    k = execute_index(trial)
+    if k < MIN_APPROACH_SAMPLES:
+        return
+    u, v = float(np.mean(trial.u[:k])), float(np.mean(trial.v[:k]))
+    drift = math.atan2(v, u)
+    duration = float(trial.t[k] - trial.t[0])
+    if abs(drift) > MAX_APPROACH_DRIFT:
+        raise InputError(
+            f"{source}: the approach (the {duration:.3g} s before the first rudder order) "
+            f"drifts at {math.degrees(drift):.3g} deg (mean u {u:.3g}, v {v:.3g} m/s), a "
+            f"straight run at most a few: check [frame] velocities, the heading's unit and "
+            "zero, and the positions' columns (x, y or lat, lon swapped?)"
+        )
+    ratio = float(np.mean(trial.U[:k])) / U0
+    told = (
+        f"{source}: the approach speed is {ratio * U0:.4g} m/s, {ratio:.3g} times the ship's "
+        f"U0 of {U0:.4g} m/s"
+    )
+    low, high = APPROACH_SPEED_RANGE
+    if not low <= ratio <= high:
+        raise InputError(
+            f"{told}: check the units of the positions and velocities and [scale] "
+            "froude_factor (model tests must be scaled to the ship file's full scale)"
+        )
+    if abs(ratio - 1.0) > APPROACH_SPEED_WARN:
+        warnings.warn(
+            f"{told}: if the trial was not run at another speed (or in a current, over "
+            "ground), check [scale] "
+            "froude_factor (off by a factor k, it scales the speeds by sqrt(k)) and the units",
+            TrialConsistencyWarning,
+            stacklevel=3,
+        )
 
 
 def check_velocity_frame(

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
-from shipid.io.consistency import check_velocity_frame, check_yaw_rate
+from shipid.io.consistency import check_approach, check_velocity_frame, check_yaw_rate
 from shipid.io.formats import CLOCK, DATETIME, Z_UP_NEGATED, Format, load_format
 from shipid.ship import Ship
 from shipid.trial import Trial
@@ -48,6 +48,10 @@ def import_trial(
     away from its rudder orders or turning without rudder).
     The result is in SI units and radians at full scale when ``[scale]`` is given; the
     trial's ``n`` holds the propeller speed (rev/s) when the format maps it.
+
+    With a :class:`Ship`, the straight approach before the first order is checked against
+    it (:func:`shipid.io.consistency.check_approach`): its drift angle, and its speed against
+    the ship's U0.
 
     Estimated channels are not checked: the velocity frame check (u, v against the track) is
     skipped when u, v are estimated from that track, the yaw rate check (r against dpsi/dt)
@@ -101,7 +105,10 @@ def import_trial(
         check_yaw_rate(t, psi, channels["r"], str(path))
     channels["U"] = np.hypot(channels["u"], channels["v"])
     ship = starboard_rudder if isinstance(starboard_rudder, Ship) else None
-    return Trial.from_columns(channels, name=path.stem, source=str(path), ship=ship)
+    trial = Trial.from_columns(channels, name=path.stem, source=str(path), ship=ship)
+    if ship is not None:
+        check_approach(trial, ship.U0, str(path))
+    return trial
 
 
 def north_east(
