@@ -176,3 +176,15 @@ def test_a_diverged_prediction_keeps_what_it_reached_before(mariner, monkeypatch
     assert c.metrics["speed_loss"][1] is None and "speed_loss_pp" not in c.errors
     assert c.summary().startswith("simulation of turn diverged: non-finite state; before it: ")
     assert "tactical_diameter_pct +0.00" in c.summary()
+
+
+def test_a_record_with_a_dropout_is_compared_at_its_own_samples(mariner):
+    """A logger that lost 6 s of a zig-zag: the prediction is compared at the samples the
+    record has, so it scores as the complete record does (with the exact coefficients, 0)."""
+    record = simulate(mariner, ZigZag(math.radians(20), math.radians(20)), duration=300, rate=2)
+    dropout = Trial(np.delete(record.data, np.s_[200:212], axis=0), name="dropout")
+    complete, gapped = compare_measured(mariner, mariner.coefficient_vector(), [record, dropout])
+    assert gapped.predicted is not None and np.allclose(gapped.predicted.t, dropout.t)
+    assert gapped.heading_rmse_deg == pytest.approx(complete.heading_rmse_deg, abs=1e-3)
+    assert gapped.heading_rmse_deg < 0.01
+    assert abs(gapped.errors["time_to_second_execute_s"]) < 0.05

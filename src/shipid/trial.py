@@ -41,6 +41,8 @@ if TYPE_CHECKING:
 
 COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta_c", "U")
 OPTIONAL_COLUMNS: tuple[str, ...] = ("n",)
+MAX_GAP = 3.0
+"""Median sample intervals between two samples beyond which a trial is not resampled."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,20 +124,37 @@ class Trial:
         Raises
         ------
         InputError
-            If ``rate`` is not a positive number or gives fewer than two samples.
+            If ``rate`` is not a positive number or gives fewer than two samples, or if two
+            samples are more than :data:`MAX_GAP` median intervals apart (samples are missing
+            there, and resampling would invent them).
         """
         if not (math.isfinite(rate) and rate > 0):
             raise InputError(f"resampling rate must be a positive number of Hz, got {rate!r}")
         t = self.t
+        steps = np.diff(t)
+        gap = int(np.argmax(steps))
+        if steps[gap] > MAX_GAP * self.sample_interval:
+            raise InputError(
+                f"trial {self.name!r}: {steps[gap]:.3g} s between the samples at t = {t[gap]:g} "
+                f"and {t[gap + 1]:g} s, over {MAX_GAP:g} median intervals: samples are missing "
+                "there, and resampling would invent them; cut the trial there instead"
+            )
         times = t[0] + np.arange(math.floor((t[-1] - t[0]) * rate + 1e-9) + 1) / rate
         if len(times) < 2:
             raise InputError(
                 f"trial {self.name!r}: {t[-1] - t[0]:g} s at {rate:g} Hz gives fewer than two "
                 "samples"
             )
+        return self.at(times)
+
+    def at(self, times: NDArray[np.float64]) -> Trial:
+        """The trial at ``times`` (s, increasing, within its span), shape (m,): every column
+        interpolated linearly (the heading unwrapped first), the command ``delta_c`` held
+        from the latest sample."""
+        t = self.t
         columns = {c: np.interp(times, t, getattr(self, c)) for c in COLUMNS}
         columns["psi"] = np.interp(times, t, np.unwrap(self.psi))
-        held = np.searchsorted(t, times, side="right") - 1
+        held = np.clip(np.searchsorted(t, times, side="right") - 1, 0, len(t) - 1)
         columns["delta_c"] = self.delta_c[held]
         return Trial.from_columns(columns, name=self.name, source=f"trial {self.name!r}")
 

@@ -139,7 +139,7 @@ class MeasuredComparison:
         reversal_headings_deg`); a closed-loop replay reverses at its check angle, a record
         where its helmsman did, so their difference shows how differently the two were
         steered (a late reversal, or a check angle counted from another course than the
-        heading at the execute), which moves the overshoots.
+        heading at the execute), which moves the overshoots; ``time_to_second_execute_s`` (s).
     outside_training : tuple of str
         Where the prediction left the range of states the training trials covered.
     """
@@ -216,11 +216,13 @@ def predict_measured(
     through the ship's actuator (:func:`measured_rudder`).  ``closed_loop`` replays a zig-zag
     as the manoeuvre it was (:func:`measured_zigzag`): the rudder is reversed when the
     *predicted* heading reaches the check angle, so overshoots compare like with like.
-    Samples at the trial's own interval from t = 0; raises :class:`InputError` if the
-    simulation diverges.
+    Samples at the trial's own times, from t = 0 (a record with gaps, a logger's dropouts,
+    gets the prediction interpolated there, :meth:`Trial.at`); raises :class:`InputError` if
+    the simulation diverges.
     """
     own = expanded_about(ship, trial, approach)
     interval = trial.sample_interval
+    times = trial.t - trial.t[0]
     manoeuvre: Manoeuvre = (
         measured_zigzag(trial, ship)
         if closed_loop
@@ -229,14 +231,15 @@ def predict_measured(
     predicted = simulate(
         own,
         manoeuvre,
-        duration=len(trial) * interval,
+        duration=float(times[-1]) + interval,
         rate=1.0 / interval,
         coefficients=coefficients,
         initial=initial_state(trial, own),
         max_step=max_step,
     )
     assert isinstance(predicted, Trial)
-    return predicted
+    uniform = len(predicted) == len(trial) and np.allclose(predicted.t, times, atol=1e-6 * interval)
+    return predicted if uniform else predicted.at(times)
 
 
 def measured_zigzag(trial: Trial, ship: Ship) -> ZigZag:
@@ -414,7 +417,7 @@ def _errors(
             errors[f"{name}_L"] = (predicted - measured) / length
         elif key == "speed_loss":
             errors["speed_loss_pp"] = 100.0 * (predicted - measured)
-        elif key.endswith("_deg"):
+        elif key.endswith(("_deg", "_s")):
             errors[key] = predicted - measured
     return errors
 

@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
 from shipid.cli._app import app, console, reports_input_errors
 from shipid.errors import InputError
-
-if TYPE_CHECKING:
-    pass
 
 
 @app.command("resample")

@@ -373,7 +373,9 @@ def _check_trial(trial: Trial, label: str, min_samples: int, ship: Ship) -> None
         row = int(np.argmax(deviation)) + 1
         raise InputError(
             f"{label}: column 't' is not uniformly sampled (step {steps[row - 1]:.9g} s at row "
-            f"{row}, median {median:.9g} s); resample the trial first"
+            f"{row}, median {median:.9g} s); resample the trial first (shipid resample), or "
+            "import it with [time] rebuild = RATE (stamps printed rounded) or resample = RATE "
+            "(a logger's uneven clock)"
         )
 
 

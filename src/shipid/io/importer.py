@@ -28,11 +28,10 @@ from shipid.io.command import reconstruct_command
 from shipid.io.consistency import check_approach, check_velocity_frame, check_yaw_rate
 from shipid.io.formats import CLOCK, DATETIME, Z_UP_NEGATED, Format, load_format
 from shipid.ship import Ship
-from shipid.trial import Trial
+from shipid.trial import MAX_GAP, Trial
 
 Channels = dict[str, NDArray[np.float64]]
 REBUILD_JITTER = 0.1  # sample intervals a stamp may differ from t0 + i / rate beyond rounding
-RESAMPLE_MAX_GAP = 3.0  # median intervals between two samples beyond which resampling refuses
 
 
 def import_trial(
@@ -354,7 +353,7 @@ def _resampled(channels: Channels, rate: float, lines: NDArray[np.int_], path: P
     Raises
     ------
     InputError
-        At a gap longer than :data:`RESAMPLE_MAX_GAP` median intervals (naming the line after
+        At a gap longer than :data:`shipid.trial.MAX_GAP` median intervals (naming the line after
         it): interpolation would invent the samples lost there; and for a rate more than 5 %
         above the source's (interpolated samples carry nothing new, and the velocities
         estimated from them would differentiate the interpolation's corners).
@@ -367,7 +366,7 @@ def _resampled(channels: Channels, rate: float, lines: NDArray[np.int_], path: P
             f"{path}: [time] resample = {rate:g} Hz is above the source's rate, "
             f"{1 / median:.4g} Hz (median interval {median:.4g} s): give at most that"
         )
-    gaps = np.flatnonzero(steps > RESAMPLE_MAX_GAP * median)
+    gaps = np.flatnonzero(steps > MAX_GAP * median)
     if gaps.size:
         k = int(gaps[0])
         raise InputError(
