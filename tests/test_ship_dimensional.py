@@ -149,6 +149,14 @@ def _without(text: str, line: str) -> str:
         ),
         (lambda s: _without(s, "kzz_over_L = 0.25"), "exactly one of mass.kzz"),
         (
+            lambda s: s.replace("kzz_over_L = 0.25", "kzz_over_L = 80.0"),  # metres in the ratio
+            "key mass.kzz_over_L gives a yaw radius of gyration about G of 80 L",
+        ),
+        (
+            lambda s: s.replace("kzz_over_L = 0.25", "kzz = 0.25"),  # the ratio as metres
+            "key mass.kzz gives a yaw radius of gyration about G of 0.000781 L (0.25 m)",
+        ),
+        (
             lambda s: s.replace('inertia_about = "G"', 'inertia_about = "CG"'),
             'mass.inertia_about must be "G" or "midship"',
         ),
@@ -212,6 +220,14 @@ def test_bad_dimensional_inputs_name_the_key_and_the_file(tmp_path, edit, messag
             "rudder.starboard_sign = 1 contradicts coefficients.Nd = -0.00139",
         ),
         (lambda s: s.replace("Nd = -139e-5", "Nd = 0.0"), "give [rudder] starboard_sign"),
+        (
+            lambda s: s.replace("Yv = -1160e-5", "Yv = -1160"),  # in units of 1e-5
+            "key coefficients.Yv = -1160 is beyond 5: prime coefficients are nondimensional",
+        ),
+        (
+            lambda s: s.replace("Iz = 39.2e-5", "Iz = 39.2"),
+            "key mass.Iz gives a yaw radius of gyration about G of 70.1 L",
+        ),
     ],
 )
 def test_bad_prime_inputs_name_the_key(edit, message):

@@ -72,6 +72,10 @@ from shipid.model import ABKOWITZ_40, Model, model_from_spec
 from shipid.terms import ADDED_MASS_NAMES
 
 MASS_TOLERANCE = 1e-3
+MAX_PRIME_COEFFICIENT = 5.0
+"""Largest plausible magnitude of a prime hydrodynamic coefficient (nondimensional)."""
+GYRATION_RANGE = (0.1, 0.45)
+"""Plausible yaw radius of gyration about G over L (ships: 0.2-0.3; a uniform rod 0.29)."""
 """Largest relative difference allowed between ``mass`` and rho times the displacement."""
 
 _Layout = tuple[tuple[str, ...], tuple[str, ...]]  # a table's (required, optional) keys
@@ -334,6 +338,7 @@ def parse_ship(text: str, origin: str = "<string>") -> Ship:
         if "coefficients" in document
         else {}
     )
+    _check_nondimensional(coefficients, origin)
     mass_units, mass, mass_texts = _read_form(document, "mass", _MASS, origin)
     about = mass_texts.get("inertia_about", "G")
     m, Iz, xG = _prime_mass(mass_units, mass, about, particulars, origin)
@@ -417,7 +422,8 @@ def _prime_mass(
     particulars: Mapping[str, float],
     origin: str,
 ) -> tuple[float, float, float]:
-    """(m', I'z about midship, x'G) from a [mass] table in either units."""
+    """(m', I'z about midship, x'G) from a [mass] table in either units; the radius of
+    gyration about G must be within :data:`GYRATION_RANGE` of L."""
     L = particulars["L"]
     xG = numbers["xG"] / (L if units == "dimensional" else 1.0)
     if abs(xG) > 0.5:
@@ -426,11 +432,22 @@ def _prime_mass(
             "ship (|xG| > L/2)"
         )
     if units == "prime":
-        return numbers["m"], numbers["Iz"], xG
-    mass = _dimensional_mass(numbers, particulars, origin)
-    scale = 0.5 * numbers["rho"] * L**3
-    inertia = _inertia_about_midship(numbers, about, mass, L, origin)
-    return mass / scale, inertia / (scale * L**2), xG
+        mass, inertia = numbers["m"], numbers["Iz"]
+    else:
+        scale = 0.5 * numbers["rho"] * L**3
+        mass = _dimensional_mass(numbers, particulars, origin) / scale
+        inertia = _inertia_about_midship(numbers, about, mass * scale, L, origin) / (scale * L**2)
+    gyration = math.sqrt(max(inertia / mass - xG**2, 0.0))  # kzz / L about G
+    low, high = GYRATION_RANGE
+    if not low <= gyration <= high:
+        keys = [key for key in _INERTIA_KEYS if key in numbers]
+        raise InputError(
+            f"{origin}: key mass.{keys[0] if keys else 'Iz'} gives a yaw radius of gyration "
+            f"about G of {gyration:.3g} L ({gyration * L:.4g} m), outside {low:g}-{high:g} L "
+            "(ships have 0.2-0.3 L): is its unit right (kzz in m, kzz_over_L a ratio, Iz in "
+            "kg m^2)?"
+        )
+    return mass, inertia, xG
 
 
 def _dimensional_mass(
@@ -481,6 +498,23 @@ def _inertia_about_midship(
             f"than m xG^2 = {transfer:.6g} kg m^2 (the inertia about G would not be positive)"
         )
     return inertia
+
+
+def _check_nondimensional(coefficients: Mapping[str, float], origin: str) -> None:
+    """Refuse coefficients beyond :data:`MAX_PRIME_COEFFICIENT` in magnitude: prime
+    coefficients are fractions (the largest of the Mariner's and KVLCC2's is 0.2), those
+    tables print them in units of 1e-5."""
+    large = {
+        name: value for name, value in coefficients.items() if abs(value) > MAX_PRIME_COEFFICIENT
+    }
+    if large:
+        name, value = max(large.items(), key=lambda item: abs(item[1]))
+        more = f" (and {len(large) - 1} more)" if len(large) > 1 else ""
+        raise InputError(
+            f"{origin}: key coefficients.{name} = {value:g}{more} is beyond "
+            f"{MAX_PRIME_COEFFICIENT:g}: prime coefficients are nondimensional, well below 1; "
+            f"in units of 1e-5, as tables print them, write {value:g}e-5"
+        )
 
 
 def _prime_added_mass(
@@ -617,6 +651,7 @@ def read_coefficient_document(
             f"{path}: coefficient(s) missing: {', '.join(missing)}; give all "
             f"{len(names)} (or, in simulate, --partial to keep the ship's values)"
         )
+    _check_nondimensional(values, str(path))
     return document, values
 
 

@@ -118,3 +118,13 @@ def test_training_trials_may_be_given_as_a_folder(files, tmp_path):
     refused = _validate(files, "weak", tmp_path / "none", "--training", str(empty))
     assert refused.exit_code == 2 and "no trial files" in refused.stderr
     assert not (tmp_path / "none").exists()
+
+
+def test_coefficients_of_another_ship_are_refused(files, tmp_path):
+    document = json.loads(files["true"].read_text()) | {"ship": "Bravo"}
+    other = tmp_path / "bravo.json"
+    other.write_text(json.dumps(document))
+    result = _validate({**files, "other": other}, "other", tmp_path / "out")
+    assert result.exit_code == 2 and not (tmp_path / "out").exists()
+    assert "identified for ship 'Bravo' (member 'ship'), not 'Mariner'" in result.output
+    assert "Traceback" not in result.output

@@ -41,9 +41,17 @@ def fitted_ship(ship: str | Path, coefficients: str | Path) -> tuple[Ship, str]:
     """The ship with the coefficient file's model and coefficients (its masses and rudder
     stay), and the speed they were identified about (``settings.approach_speed``, one of
     :data:`shipid.identification.names.APPROACHES`; ``"trial"`` when the file does not say).
-    A file that names no model is for the ship file's."""
+    A file that names no model is for the ship file's; one that names another ship (its
+    member ``ship``) is refused: its coefficients are another hull's."""
     loaded = load_ship(ship)
     document, values = read_coefficient_document(coefficients, model=loaded.model, adopt=True)
+    identified_for = document.get("ship")
+    if isinstance(identified_for, str) and identified_for and identified_for != loaded.name:
+        raise InputError(
+            f"{coefficients}: identified for ship {identified_for!r} (member 'ship'), not "
+            f"{loaded.name!r} of --ship {ship}: give that ship's file (or, if the ship was "
+            "only renamed, edit the member)"
+        )
     model = file_model(document, coefficients) or loaded.model
     fitted = loaded.with_model(model).with_coefficients(values)
     settings = document.get("settings")
