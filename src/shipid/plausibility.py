@@ -344,7 +344,9 @@ def _check_heading(data: NDArray[np.float64], source: str) -> None:
         row = int(np.argmax(misfit)) + 1
         raise InputError(
             f"{source}: column 'psi' jumps by {math.degrees(steps[row - 1]):.4g} deg at row "
-            f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg"
+            f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg: psi or r is "
+            "in another unit than declared (a heading wrapped at 2 pi read as degrees, say), "
+            "or samples are missing there"
         )
     if not low <= ratio <= high:  # either channel turns (``turning``), the other not alike
         raise InputError(

@@ -136,7 +136,11 @@ def test_rounded_stamps_are_rebuilt_and_checked(tmp_path):
     np.testing.assert_allclose(rebuilt.t, ref.t, atol=1e-12)
     with pytest.raises(InputError, match=r"run1.txt, line \d+: time stamp .* 4.1 Hz"):
         import_trial(path, write_format(tmp_path / "fast.toml", time={"rebuild": 4.1}))
-    with pytest.raises(InputError, match=r"run1.txt, line \d+: time is not strictly increasing"):
+    with pytest.raises(InputError, match=r"run1.txt, line \d+: time is not strictly .* rebuild"):
+        import_trial(path, write_format(tmp_path / "none.toml"))
+    joined = columns | {"time": np.where(ref.t > 100, ref.t - 50, ref.t)}
+    path = write_source(tmp_path / "run2.txt", joined)
+    with pytest.raises(InputError, match=r"run2.txt, line 404: .* goes back by 49.75 s"):
         import_trial(path, write_format(tmp_path / "none.toml"))
 
 
@@ -769,3 +773,11 @@ def test_with_the_ship_an_approach_drifting_sideways_is_refused(tmp_path):
     track = lacking_format(tmp_path / "track.toml", "uv")
     with pytest.raises(InputError, match=r"run1\.txt: the approach .* drifts at 89\.9 deg"):
         import_trial(path, track, starboard_rudder=load_ship("mariner"))
+
+
+def test_velocities_missing_the_track_by_a_tenth_warn(tmp_path):
+    ref = zigzag()
+    drifted = source_columns(ref) | {"Y": ref.y + 1.5 * (ref.t - ref.t[0])}  # a 1.5 m/s current
+    path = write_source(tmp_path / "run1.txt", drifted)
+    with pytest.warns(TrialConsistencyWarning, match=r"run1\.txt: .* a current of about 1.5 m/s"):
+        import_trial(path, write_format(tmp_path / "lab.toml"))

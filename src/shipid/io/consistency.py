@@ -31,6 +31,7 @@ from shipid.trial import Trial
 
 YAW_MISMATCH = 0.25  # relative RMS difference of r and dpsi/dt that warrants a warning
 TRACK_MISFIT = 0.25  # largest track error, in track lengths, of velocities in either frame
+TRACK_WARN = 0.1  # ... beyond which, in the declared frame, the import warns
 GROUND_MISFIT = 0.05  # the same for speed and course over ground, which no current offsets
 # (measured: under 0.016 for the KVLCC2 and MMG trials; half the track for knots read as m/s,
 # 0.07 for a zig-zag's course over ground in rad read as deg)
@@ -101,7 +102,8 @@ def check_velocity_frame(
     source: str,
 ) -> None:
     """Warn when velocities u, v (m/s, as read) fit the track better in the other frame
-    (:func:`shipid.plausibility.frame_looks_wrong`); refuse them when they miss it by more
+    (:func:`shipid.plausibility.frame_looks_wrong`), or else miss it by more than
+    :data:`TRACK_WARN` of its length; refuse them when they miss it by more
     than :data:`TRACK_MISFIT` of its length in both frames, or, over ground, by more than
     :data:`GROUND_MISFIT` as the north and east velocities they are.
 
@@ -122,6 +124,16 @@ def check_velocity_frame(
             f"{other}-fixed they reproduce x, y much better (largest track error "
             f"{errors[other]:.3g} m against {errors[declared]:.3g} m over {length:.3g} m); "
             "check [frame] velocities",
+            TrialConsistencyWarning,
+            stacklevel=3,
+        )
+    elif errors[declared] > TRACK_WARN * length:
+        duration = float(t[-1] - t[0])
+        warnings.warn(
+            f"{source}: channels u, v integrate to a track up to {errors[declared]:.3g} m from "
+            f"x, y over its {length:.3g} m ({errors[declared] / length:.0%}): a current of "
+            f"about {errors[declared] / duration:.2g} m/s, or the positions' columns or units "
+            "(x, y swapped?) or the heading are wrong",
             TrialConsistencyWarning,
             stacklevel=3,
         )

@@ -326,11 +326,18 @@ def _time(
     digit) plus :data:`REBUILD_JITTER` sample intervals; a wrong rate or a lost row fails.
     """
     if fmt.rebuild_rate is None:
-        bad = np.flatnonzero(np.diff(t) <= 0)
+        steps = np.diff(t)
+        bad = np.flatnonzero(steps <= 0)
         if bad.size:
+            k = bad[0]
+            why = (
+                f"repeats the stamp of the line before (stamps printed rounded: give [time] "
+                f"rebuild = RATE in {fmt.origin}; a row the logger wrote twice: remove it)"
+                if steps[k] == 0
+                else f"goes back by {-steps[k]:.6g} s (two records joined, or a clock reset?)"
+            )
             raise InputError(
-                f"{path}, line {lines[bad[0] + 1]}: time is not strictly increasing "
-                f"(use [time] rebuild = RATE in {fmt.origin} for rounded stamps)"
+                f"{path}, line {lines[k + 1]}: time is not strictly increasing: it {why}"
             )
         return t
     rebuilt = t[0] + np.arange(len(t)) / fmt.rebuild_rate

@@ -391,7 +391,7 @@ def _choose_model(
             case.ship,
             case.models,
             training,
-            lambda ship, rest: _identify(pipeline, ship, rest, progress),
+            lambda ship, rest: pipeline.fit(rest, ship, warn=False),  # warned once, on all
             progress,
         )
         scores = ", ".join(f"{c.model.name} {c.score:.2f}" for c in selection.candidates)
