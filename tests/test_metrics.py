@@ -227,3 +227,23 @@ def test_the_check_angle_of_a_record_whose_command_is_logged_late(mariner):
     trial = simulate(mariner, ZigZag(rad(20), rad(20), execute_time=10.0), duration=200, rate=2)
     late = np.concatenate([np.repeat(trial.delta_c[:1], 2), trial.delta_c[:-2]])
     assert zigzag_metrics(_with(trial, delta_c=late)).heading_deg == 20.0
+
+
+@pytest.mark.parametrize(("duration", "settles"), [(900.0, True), (250.0, False)])
+def test_a_noisy_rate_of_turn_settles_only_when_the_record_shows_it(mariner, duration, settles):
+    """A sea trial's rate-of-turn indicator (noise 0.3 deg/min at 1 Hz): a turn steady for
+    minutes settles, within 0.1 % of the clean steady diameter; one ended while its speed
+    still falls (250 s) does not, noise or not."""
+    turn = simulate(mariner, Turning(math.radians(35)), duration=duration, rate=1)
+    noise = math.radians(0.3 / 60) * np.random.default_rng(3).standard_normal(len(turn))
+    columns = {c: getattr(turn, c) for c in COLUMNS} | {"r": turn.r + noise}
+    noisy = turning_metrics(Trial.from_columns(columns))
+    clean = turning_metrics(turn)
+    if settles:
+        assert clean.steady_turning_diameter_m is not None
+        assert noisy.steady_turning_diameter_m == pytest.approx(
+            clean.steady_turning_diameter_m, rel=1e-3
+        )
+    else:
+        assert clean.steady_turning_diameter_m is None and noisy.steady_turning_diameter_m is None
+        assert "not shown settled" in noisy.reasons["speed_loss"]

@@ -31,6 +31,8 @@ _ORDER_TOLERANCE = math.radians(0.25)  # rad: a command this far from the restin
 _NEUTRAL_OFFSET = math.radians(2.0)  # rad: largest initial rudder angle taken as a neutral helm
 _STEADY_WINDOW = 60.0  # s: the yaw rate must be settled over this last part of a turn
 _STEADY_TOLERANCE = 0.01  # relative change (trend, twice the scatter) of a settled yaw rate
+_STEADY_BLOCK = 10.0  # s: the scatter is that of the yaw rate's means over such blocks, which
+# a rate-of-turn sensor's white noise hardly moves, but an unsettled (swinging) rate does
 MIN_SAMPLES_AFTER_EXECUTE = 10
 """A trial with fewer samples from the first rudder execute on is refused as too short."""
 
@@ -173,8 +175,9 @@ def turning_metrics(trial: Trial) -> TurningMetrics:
     if steady is None:
         for name in ("steady_turning_diameter_m", "speed_loss", "speed_loss_m_s"):
             reasons[name] = (
-                f"the yaw rate has not settled (within {_STEADY_TOLERANCE:.0%} over the last "
-                f"{_STEADY_WINDOW:g} s after the execute)"
+                f"the yaw rate is not shown settled (within {_STEADY_TOLERANCE:.0%}, its "
+                f"trend's uncertainty included, over the last {_STEADY_WINDOW:g} s or third of "
+                "the turn): the turn may be too short, or its yaw rate too noisy"
             )
     return TurningMetrics(
         side="starboard" if side_sign > 0 else "port",
@@ -192,17 +195,33 @@ def turning_metrics(trial: Trial) -> TurningMetrics:
 
 
 def _steady_turn(trial: Trial, execute: int) -> tuple[float, float] | None:
-    """(U, |r|) averaged over the last 60 s if the turn has settled there, else None."""
-    window = trial.t >= trial.t[-1] - _STEADY_WINDOW
-    if trial.t[-1] - _STEADY_WINDOW < trial.t[execute] or window.sum() < 3:
+    """(U, |r|) averaged over the end of the turn if it has settled there, else None.
+
+    The end is the last 60 s, or the last third of the time since the execute if longer (the
+    more samples, the better a noisy yaw rate shows whether it is steady).  Settled: the
+    trend of the yaw rate over it, plus twice the trend's standard error, changes it by less
+    than 1 % of its mean, and twice the scatter of its 10 s block means about the trend,
+    beyond what white noise of the samples' own size gives them, is below 1 % too.
+    """
+    elapsed = float(trial.t[-1] - trial.t[execute])
+    span = max(_STEADY_WINDOW, elapsed / 3.0)
+    window = trial.t >= trial.t[-1] - span
+    if elapsed < _STEADY_WINDOW or window.sum() < 3:
         return None
     yaw_rate = np.abs(trial.r[window])
     mean_rate = float(np.mean(yaw_rate))
     if mean_rate == 0:
         return None
-    slope, offset = np.polyfit(trial.t[window], yaw_rate, 1)
-    drift = abs(slope) * _STEADY_WINDOW  # the trend's change over the window
-    scatter = float(np.sqrt(np.mean((yaw_rate - offset - slope * trial.t[window]) ** 2)))
+    tau = trial.t[window] - float(np.mean(trial.t[window]))
+    slope = float(tau @ (yaw_rate - mean_rate) / (tau @ tau))
+    residual = yaw_rate - mean_rate - slope * tau
+    white = float(np.std(np.diff(residual))) / math.sqrt(2.0)  # the sensor's noise, per sample
+    drift = (abs(slope) + 2.0 * white / math.sqrt(float(tau @ tau))) * span
+    block = np.floor((tau - tau[0]) / _STEADY_BLOCK)
+    blocks = [residual[block == b] for b in np.unique(block)]
+    means = np.array([float(np.mean(part)) for part in blocks])
+    expected = white**2 * float(np.mean([1.0 / len(part) for part in blocks]))
+    scatter = math.sqrt(max(float(np.mean(means**2)) - expected, 0.0))
     if max(drift, 2.0 * scatter) > _STEADY_TOLERANCE * mean_rate:
         return None
     return float(np.mean(trial.U[window])), mean_rate
