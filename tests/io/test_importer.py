@@ -24,6 +24,7 @@ from support import (
     lacking_source,
     mariner,
     source_columns,
+    turn,
     write_format,
     write_source,
     zigzag,
@@ -781,3 +782,34 @@ def test_velocities_missing_the_track_by_a_tenth_warn(tmp_path):
     path = write_source(tmp_path / "run1.txt", drifted)
     with pytest.warns(TrialConsistencyWarning, match=r"run1\.txt: .* a current of about 1.5 m/s"):
         import_trial(path, write_format(tmp_path / "lab.toml"))
+
+
+@pytest.mark.parametrize("lacks", ["", "uv"])
+def test_positions_and_velocities_of_an_antenna_are_moved_to_midship(tmp_path, lacks):
+    """A GPS antenna 50 m aft of midship and 2 m to starboard: its track and velocities,
+    declared with [frame] measured_at, import as midship's (u, v given, or estimated)."""
+    ref = turn()
+    forward, starboard = -50.0, 2.0
+    cos, sin = np.cos(ref.psi), np.sin(ref.psi)
+    antenna = source_columns(ref) | {
+        "X": ref.x + forward * cos - starboard * sin,
+        "Y": ref.y + forward * sin + starboard * cos,
+        "UU": ref.u - ref.r * starboard,
+        "VV": ref.v + ref.r * forward,
+    }
+    if lacks:
+        antenna = {k: v for k, v in antenna.items() if k not in ("UU", "VV")}
+        fmt = lacking_format(tmp_path / "lab.toml", lacks, frame={"measured_at": [-50, 2]})
+    else:
+        fmt = write_format(tmp_path / "lab.toml", frame={"measured_at": [forward, starboard]})
+    trial = import_trial(write_source(tmp_path / "run1.txt", antenna), fmt)
+    np.testing.assert_allclose(trial.x, ref.x, atol=1e-6)
+    np.testing.assert_allclose(trial.y, ref.y, atol=1e-6)
+    tolerance = 0.02 if lacks else 1e-9  # estimated, or exact
+    np.testing.assert_allclose(trial.v[20:-20], ref.v[20:-20], atol=tolerance)
+    assert "moved to midship from the point measured, -50 m forward" in " ".join(
+        load_format(fmt).transformations()
+    )
+    bad = write_format(tmp_path / "bad.toml", frame={"measured_at": "aft"})
+    with pytest.raises(InputError, match=r"bad\.toml: frame\.measured_at must be"):
+        load_format(bad)

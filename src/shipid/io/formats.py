@@ -100,7 +100,7 @@ _TABLES: dict[str, tuple[str, ...]] = {
     ),
     "columns": CHANNELS,
     "units": CHANNELS,
-    "frame": ("velocities", "axes"),
+    "frame": ("velocities", "axes", "measured_at"),
     "scale": ("froude_factor",),
     "time": ("rebuild", "resample"),
     "rudder": ("sign", "positive"),
@@ -126,7 +126,9 @@ class Format:
     the decimal mark of the numbers (``"."`` or ``","``); ``comment`` the text that starts a
     line to skip (None: no comment lines); ``comment_preamble`` True when a file may open with
     any number of comment (and blank) lines that ``header_lines`` and ``header_row`` do not
-    count (a logger that writes a run's metadata as comments).
+    count (a logger that writes a run's metadata as comments); ``measured_at`` the point the
+    positions and velocities are measured at (a GPS antenna, a tracking target), m forward of
+    midship and to starboard at the file's scale (None: midship).
     """
 
     name: str
@@ -148,6 +150,7 @@ class Format:
     decimal: str = "."
     comment: str | None = None
     comment_preamble: bool = False
+    measured_at: tuple[float, float] | None = None
 
     def factor(self, channel: str) -> float:
         """Factor from the source unit of ``channel`` to shipid's SI unit (before scaling)."""
@@ -180,6 +183,12 @@ class Format:
             steps.append(f"{', '.join(negated)} negated (z-up axes)")
         if self.velocities == "earth":
             steps.append("u, v earth-fixed -> body-fixed")
+        if self.measured_at is not None:
+            forward, starboard = self.measured_at
+            steps.append(
+                f"moved to midship from the point measured, {forward:g} m forward and "
+                f"{starboard:g} m to starboard"
+            )
         if self.velocities == "ground":
             steps.append("u, v from sog, cog (over ground) -> body-fixed")
         if self.froude_factor is not None:
@@ -269,7 +278,26 @@ def parse_format(text: str, origin: str = "<string>") -> Format:
         decimal=_decimal(source, origin),
         comment=_comment(source, origin),
         comment_preamble=_preamble(source, origin),
+        measured_at=_point(frame, origin),
     )
+
+
+def _point(frame: dict[str, Any], origin: str) -> tuple[float, float] | None:
+    """``frame.measured_at``: [forward, starboard] of midship, m, two finite numbers."""
+    if "measured_at" not in frame:
+        return None
+    value = frame["measured_at"]
+    if not (
+        isinstance(value, list)
+        and len(value) == 2
+        and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+        and all(math.isfinite(v) for v in value)
+    ):
+        raise InputError(
+            f"{origin}: frame.measured_at must be [forward, starboard], the point measured in m "
+            f"from midship (two numbers), got {value!r}"
+        )
+    return float(value[0]), float(value[1])
 
 
 def _check_channels(columns: dict[str, str], origin: str) -> None:

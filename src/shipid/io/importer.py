@@ -4,7 +4,8 @@ The steps, in order: read the text table the format describes (blank rows droppe
 row an error naming the file and line), convert to SI units, rebuild rounded time stamps, unwrap
 the heading, resample uneven stamps, negate y, v, psi, r of z-up axes, turn latitude and
 longitude into x, y (m north and east of the first fix), turn earth-fixed velocities into
-body-fixed ones, Froude-scale to full scale, convert the rudder sign, estimate u, v and/or r
+body-fixed ones, move positions and velocities from the point measured to midship, Froude-scale
+to full scale, convert the rudder sign, estimate u, v and/or r
 when the source lacks them (:func:`shipid.identification.state_estimation.estimate_motion`),
 reconstruct ``delta_c`` when the source has none (:mod:`shipid.io.command`) and check the
 measured channels against each other (:mod:`shipid.io.consistency`). Positions and heading are
@@ -85,6 +86,9 @@ def import_trial(
     raw_u, raw_v = channels.get("u"), channels.get("v")
     if fmt.velocities in ("earth", "ground"):
         channels["u"], channels["v"] = _earth_to_body(channels["u"], channels["v"], channels["psi"])
+    track = channels["x"], channels["y"]  # of the point measured, as its velocities
+    if fmt.measured_at is not None:
+        _to_midship(channels, *fmt.measured_at)
     start = float(channels["t"][0])  # the clock's start stays: a time of day, say
     for channel in channels:
         channels[channel] = channels[channel] * fmt.froude(channel)
@@ -96,9 +100,10 @@ def import_trial(
         channels["delta_c"] = reconstruct_command(
             channels["t"], channels["delta"], source=str(path)
         )
-    t, x, y, psi = (channels[c] for c in ("t", "x", "y", "psi"))
+    t, psi = channels["t"], channels["psi"]
     if raw_u is not None and raw_v is not None and fmt.velocities is not None:
-        scale = fmt.froude("u")
+        scale, length = fmt.froude("u"), fmt.froude("x")
+        x, y = track[0] * length, track[1] * length
         check_velocity_frame(t, x, y, psi, raw_u * scale, raw_v * scale, fmt.velocities, str(path))
     if "r" not in fmt.estimated:
         check_yaw_rate(t, psi, channels["r"], str(path))
@@ -423,6 +428,21 @@ def _earth_to_body(
     """Body-fixed (u, v) from earth-fixed (dx/dt, dy/dt), m/s, with the heading psi (rad)."""
     cos, sin = np.cos(psi), np.sin(psi)
     return u * cos + v * sin, -u * sin + v * cos
+
+
+def _to_midship(channels: Channels, forward: float, starboard: float) -> None:
+    """Move x, y (m) and body-fixed u, v (m/s) in place from the point measured, ``forward``
+    and ``starboard`` of midship (m), to midship: the point's position is midship's plus the
+    offset turned by psi, its velocity midship's plus r times the offset turned by 90 deg
+    (u_p = u - r starboard, v_p = v + r forward; r from dpsi/dt when not measured)."""
+    psi = channels["psi"]
+    cos, sin = np.cos(psi), np.sin(psi)
+    channels["x"] = channels["x"] - (forward * cos - starboard * sin)
+    channels["y"] = channels["y"] - (forward * sin + starboard * cos)
+    if "u" in channels:
+        r = channels["r"] if "r" in channels else np.gradient(psi, channels["t"])
+        channels["u"] = channels["u"] + r * starboard
+        channels["v"] = channels["v"] - r * forward
 
 
 def _axes(channels: Channels, fmt: Format) -> None:
