@@ -247,3 +247,20 @@ def test_a_noisy_rate_of_turn_settles_only_when_the_record_shows_it(mariner, dur
     else:
         assert clean.steady_turning_diameter_m is None and noisy.steady_turning_diameter_m is None
         assert "not shown settled" in noisy.reasons["speed_loss"]
+
+
+def test_overshoots_of_a_noisy_heading_are_not_lifted_by_its_noise(mariner):
+    """Heading noise of 0.1 deg (a gyro at 1 Hz) lifts the largest sample of a peak: the
+    overshoots, averaged over 20 noise draws (first and second together, so the execute
+    heading's own noise cancels), stay within 0.06 deg of the clean ones (0.11 deg with the
+    three-sample parabola)."""
+    record = simulate(mariner, ZigZag(math.radians(10), math.radians(10)), duration=400, rate=1)
+    clean = zigzag_metrics(record)
+    lifts = []
+    for seed in range(20):
+        noise = math.radians(0.1) * np.random.default_rng(seed).standard_normal(len(record))
+        columns = {c: getattr(record, c) for c in COLUMNS} | {"psi": record.psi + noise}
+        noisy = zigzag_metrics(Trial.from_columns(columns))
+        lifts.append(noisy.first_overshoot_deg - clean.first_overshoot_deg)
+        lifts.append(noisy.second_overshoot_deg - clean.second_overshoot_deg)
+    assert abs(float(np.mean(lifts))) < 0.06

@@ -287,9 +287,10 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
         heading = _infer_heading(trial, change, reversals[0])
     at_switch = _first_crossing(change, heading, ref.index)
     distance = cumulative_trapezoid(trial.U, trial.t, initial=0.0)  # sailed, not noisy fixes
+    sigma = noise_sigma(np.unwrap(trial.psi)) if len(trial) >= 4 else 0.0
     first, second = (
-        _overshoot(change, reversals, 0, heading),
-        _overshoot(-change, reversals, 1, heading),
+        _overshoot(change, reversals, 0, heading, sigma),
+        _overshoot(-change, reversals, 1, heading, sigma),
     )
     reasons = {}
     if at_switch is None:
@@ -386,9 +387,10 @@ def _infer_heading(trial: Trial, change: NDArray[np.float64], reversal: int) -> 
 
 
 def _overshoot(
-    change: NDArray[np.float64], reversals: list[int], which: int, heading: float
+    change: NDArray[np.float64], reversals: list[int], which: int, heading: float, sigma: float
 ) -> float | None:
-    """Peak of ``change`` between reversal ``which`` and the next, beyond ``heading``, deg."""
+    """Peak of ``change`` between reversal ``which`` and the next, beyond ``heading``, deg
+    (:func:`_peak`, ``sigma`` the heading's noise, rad)."""
     if len(reversals) <= which:
         return None
     start = reversals[which]
@@ -397,7 +399,47 @@ def _overshoot(
     k = int(np.argmax(segment))
     if k == len(segment) - 1 and stop == len(change):
         return None  # still rising when the record ends
-    return math.degrees(_parabolic_peak(change, start + k) - heading)
+    return math.degrees(_peak(change, start + k, sigma) - heading)
+
+
+def _peak(values: NDArray[np.float64], k: int, sigma: float) -> float:
+    """The peak of ``values`` at its largest sample ``k``: the vertex of a parabola fitted by
+    least squares over the cap where it lies within ``4 sigma`` of its vertex (noise lifts
+    the largest sample of a noisy peak by about sigma; averaging over the cap removes that).
+    The cap is found twice: first as the samples within 4 sigma of sample ``k``, then,
+    symmetric in time about that fit's vertex, where its parabola is (so that no sample is
+    chosen by its own noise).  Through samples k-1, k, k+1 when the cap has fewer than 5
+    samples (a clean record)."""
+    low, high = k, k
+    while low > 0 and values[low - 1] >= values[k] - 4.0 * sigma:
+        low -= 1
+    while high < len(values) - 1 and values[high + 1] >= values[k] - 4.0 * sigma:
+        high += 1
+    vertex = _cap_vertex(values, low, high)
+    if vertex is None:
+        return _parabolic_peak(values, k)
+    centre, curvature = vertex[0], vertex[2]
+    half = math.sqrt(4.0 * sigma / -curvature)
+    low = max(math.ceil(centre - half), 0)
+    high = min(math.floor(centre + half), len(values) - 1)
+    refined = _cap_vertex(values, low, high)
+    return (refined or vertex)[1]
+
+
+def _cap_vertex(
+    values: NDArray[np.float64], low: int, high: int
+) -> tuple[float, float, float] | None:
+    """(sample position, value, curvature a of a tau^2) of the vertex of the least-squares
+    parabola through samples low..high; None for fewer than 5 samples, or a vertex that is
+    no maximum within them."""
+    if high - low + 1 < 5:
+        return None
+    tau = np.arange(low, high + 1, dtype=float)
+    centre = 0.5 * (low + high)
+    c, b, a = np.polynomial.polynomial.polyfit(tau - centre, values[low : high + 1], 2)
+    if a >= 0 or not low <= centre - b / (2 * a) <= high:
+        return None
+    return centre - b / (2 * a), float(c - b**2 / (4 * a)), float(a)
 
 
 def _parabolic_peak(values: NDArray[np.float64], k: int) -> float:
