@@ -188,3 +188,26 @@ def test_a_record_with_a_dropout_is_compared_at_its_own_samples(mariner):
     assert gapped.heading_rmse_deg == pytest.approx(complete.heading_rmse_deg, abs=1e-3)
     assert gapped.heading_rmse_deg < 0.01
     assert abs(gapped.errors["time_to_second_execute_s"]) < 0.05
+
+
+def test_a_trial_whose_propeller_speed_varies_is_told(mariner):
+    """The models have no propeller input: a record whose rpm changes by 20 % is compared,
+    and identified from, with a warning naming it; a constant rpm is not told."""
+    from shipid.identification import Pipeline
+    from shipid.identification.pipeline import IdentifiabilityWarning
+
+    records = simulate(
+        mariner,
+        [ZigZag(math.radians(20), math.radians(20)), Turning(math.radians(35))],
+        duration=300,
+        rate=2,
+    )
+    steady, slowed = (Trial(r.data, name=r.name, n=np.full(len(r), 1.5)) for r in records)
+    slowed = Trial(slowed.data, name="slowed", n=np.linspace(1.5, 1.2, len(slowed)))
+    assert validation.propeller_varies(steady) is None
+    with pytest.warns(
+        validation.PropellerWarning, match=r"'slowed': the propeller speed n varies by 22 %"
+    ):
+        compare_measured(mariner, mariner.coefficient_vector(), [steady, slowed])
+    with pytest.warns(IdentifiabilityWarning, match=r"'slowed': the propeller speed"):
+        Pipeline("central4", "ols").fit([steady, slowed], mariner)

@@ -8,6 +8,7 @@ position error) and by the IMO metrics of :mod:`shipid.metrics`.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
@@ -162,6 +163,31 @@ class MeasuredComparison:
         return self.problem + (f"; before it: {errors}" if errors else "")
 
 
+PROPELLER_VARIATION = 0.05
+"""Relative range of a trial's propeller speed n beyond which :func:`propeller_varies` tells."""
+
+
+class PropellerWarning(UserWarning):
+    """A trial's propeller speed varies, which no model of shipid takes as an input."""
+
+
+def propeller_varies(trial: Trial) -> str | None:
+    """Why ``trial``'s record is beyond the models, if its propeller speed ``n`` (when
+    recorded) ranges over more than :data:`PROPELLER_VARIATION` of its median: the models
+    have no propeller input, so they hold for the constant propeller speed of their trials."""
+    if trial.n is None or not np.any(trial.n):
+        return None
+    median = float(np.median(np.abs(trial.n)))
+    spread = float(np.ptp(trial.n)) / median if median > 0 else math.inf
+    if spread <= PROPELLER_VARIATION:
+        return None
+    return (
+        f"trial {trial.name!r}: the propeller speed n varies by {100 * spread:.0f} % of its median "
+        f"({float(np.min(trial.n)):.3g} to {float(np.max(trial.n)):.3g} rev/s); the model has "
+        "no propeller input and holds at the constant speed of its trials"
+    )
+
+
 def approach_speed(trial: Trial) -> float:
     """Mean surge speed u (m/s) before the first order (the first sample if it is at t0)."""
     k = execute_index(trial)
@@ -271,11 +297,14 @@ def compare_measured(
     A turn is replayed with its measured rudder and judged up to its second order (the
     pull-out that ends it); a zig-zag is flown closed loop (:func:`measured_zigzag`) over its
     whole record.  A divergent prediction is reported, not raised.  ``progress(done, total)``
-    is called after each trial.
+    is called after each trial.  A trial whose propeller speed varies
+    (:func:`propeller_varies`) is compared with a :class:`PropellerWarning`.
     """
     check_approach(approach)
     comparisons = []
     for trial in trials:
+        if (note := propeller_varies(trial)) is not None:
+            warnings.warn(note, PropellerWarning, stacklevel=2)
         comparisons.append(_compare_measured(ship, coefficients, trial, envelope, approach))
         progress(len(comparisons), len(trials))
     return comparisons

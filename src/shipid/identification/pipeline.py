@@ -59,7 +59,7 @@ from shipid.identification.search import C_GRID, EPSILON_GRID, search_hyperparam
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS
 from shipid.trial import Trial
-from shipid.validation import check_approach
+from shipid.validation import check_approach, propeller_varies
 
 if TYPE_CHECKING:
     import numpy as np
@@ -277,7 +277,10 @@ class Pipeline:
         speeds = self._speeds(trials)
         problem = build_problem(trials, ship, self.derivative, speeds, self.ignore_ends)
         if warn:
-            for message in check_identifiable(problem) + check_noise(trials, self.derivative):
+            notes = [note for trial in trials if (note := propeller_varies(trial)) is not None]
+            for message in (
+                check_identifiable(problem) + check_noise(trials, self.derivative) + notes
+            ):
                 warnings.warn(message, IdentifiabilityWarning, stacklevel=2)
         result, C, epsilon = self._regression(problem, ship, remedy, report)
         settings = {"approach_speed": self.approach, "ignore_ends_s": self.ignore_ends}

@@ -131,7 +131,7 @@ def check_velocity_frame(
         duration = float(t[-1] - t[0])
         warnings.warn(
             f"{source}: channels u, v integrate to a track up to {errors[declared]:.3g} m from "
-            f"x, y over its {length:.3g} m ({errors[declared] / length:.0%}): a current of "
+            f"x, y over its {length:.3g} m ({100 * errors[declared] / length:.0f} %): a current of "
             f"about {errors[declared] / duration:.2g} m/s, or the positions' columns or units "
             "(x, y swapped?) or the heading are wrong",
             TrialConsistencyWarning,
