@@ -264,3 +264,21 @@ def test_overshoots_of_a_noisy_heading_are_not_lifted_by_its_noise(mariner):
         lifts.append(noisy.first_overshoot_deg - clean.first_overshoot_deg)
         lifts.append(noisy.second_overshoot_deg - clean.second_overshoot_deg)
     assert abs(float(np.mean(lifts))) < 0.06
+
+
+def test_overshoots_of_a_heading_printed_to_a_tenth_of_a_degree():
+    """A logger printing four significant digits (0.1 deg steps near 30 deg) of a slow swing
+    (30 sin(2 pi t / 400) deg at 1 Hz): each peak is a flat run of equal samples, and the
+    overshoots stay within the print's 0.05 deg of the true 10 deg."""
+    t = np.arange(0.0, 1000.0)
+    psi = rad(30) * np.sin(2 * np.pi * t / 400)
+    command = np.empty_like(t)
+    sign, state = -1.0, 1.0
+    for k, p in enumerate(psi):
+        if state * p >= rad(20):
+            sign, state = -sign, -state
+        command[k] = rad(20) * sign
+    printed = np.radians(np.round(np.degrees(psi), 1))
+    m = zigzag_metrics(synthetic_trial(t, 5.0 * t, np.zeros_like(t), printed, command))
+    assert m.first_overshoot_deg == pytest.approx(10.0, abs=0.05)
+    assert m.second_overshoot_deg == pytest.approx(10.0, abs=0.05)

@@ -408,7 +408,8 @@ def _peak(values: NDArray[np.float64], k: int, sigma: float) -> float:
     the largest sample of a noisy peak by about sigma; averaging over the cap removes that).
     The cap is found twice: first as the samples within 4 sigma of sample ``k``, then,
     symmetric in time about that fit's vertex, where its parabola is (so that no sample is
-    chosen by its own noise).  Through samples k-1, k, k+1 when the cap has fewer than 5
+    chosen by its own noise), no wider than the first cap on either side, its vertex kept if
+    within 4 sigma of sample ``k``.  Through samples k-1, k, k+1 when the cap has fewer than 5
     samples (a clean record)."""
     low, high = k, k
     while low > 0 and values[low - 1] >= values[k] - 4.0 * sigma:
@@ -419,11 +420,13 @@ def _peak(values: NDArray[np.float64], k: int, sigma: float) -> float:
     if vertex is None:
         return _parabolic_peak(values, k)
     centre, curvature = vertex[0], vertex[2]
-    half = math.sqrt(4.0 * sigma / -curvature)
-    low = max(math.ceil(centre - half), 0)
+    half = min(math.sqrt(4.0 * sigma / -curvature), float(high - low))  # a flat (quantised)
+    low = max(math.ceil(centre - half), 0)  # cap: no wider than the first
     high = min(math.floor(centre + half), len(values) - 1)
     refined = _cap_vertex(values, low, high)
-    return (refined or vertex)[1]
+    if refined is None or abs(refined[1] - values[k]) > 4.0 * sigma:
+        return vertex[1]
+    return refined[1]
 
 
 def _cap_vertex(

@@ -122,3 +122,23 @@ def test_importer_reads_the_gps_log_back_to_full_scale(mmg, tmp_path):
     inner = slice(20, -20)  # the smoother's estimates away from the ends
     np.testing.assert_allclose(trial.u[inner], np.interp(t, record.t, record.u)[inner], atol=0.02)
     np.testing.assert_allclose(trial.v[inner], np.interp(t, record.t, record.v)[inner], atol=0.02)
+
+
+def test_overshoots_of_the_four_digit_log_are_the_full_precision_ones(mmg, tmp_path):
+    """The raw log's heading, printed to 0.1 deg near the peaks, rests on one value for
+    several samples there; the overshoots are those of the full-precision log within 0.05
+    deg (a flat cap once threw the peak's fit 29 deg off)."""
+    from shipid.metrics import zigzag_metrics
+
+    manoeuvre = mmg.Manoeuvre("zz_20_20_P", 20.0, "port", 20.0, 400.0, heading_deg=0.0)
+    record = mmg.simulate(manoeuvre)
+    ship = load_ship(BENCHMARKS / "mmg_kvlcc2_ship.toml")
+    fmt = BENCHMARKS / "mmg_kvlcc2_format.toml"
+    metrics = []
+    for digits in (4, 10):
+        path = tmp_path / f"zz_{digits}.txt"
+        mmg.write_raw(record, path, digits=digits)
+        metrics.append(zigzag_metrics(import_trial(path, fmt, starboard_rudder=ship)))
+    printed, full = metrics
+    assert printed.first_overshoot_deg == pytest.approx(full.first_overshoot_deg, abs=0.05)
+    assert printed.second_overshoot_deg == pytest.approx(full.second_overshoot_deg, abs=0.05)
