@@ -78,8 +78,9 @@ def test_with_the_ship_known_rudder_and_yaw_rate_are_bounded():
     check_angle_channels(beyond, "trial")  # no ship: below 90 deg is possible
     with pytest.raises(InputError, match=r"beyond 45 deg \(the ship.s rudder limit is 40 deg"):
         check_angle_channels(beyond, "trial", ship.L, ship.rudder.max_angle)
-    both = _with(_turn(), psi=np.degrees, r=np.degrees)  # consistent with each other
-    check_angle_channels(both, "trial")
+    both = _with(_turn(), psi=np.degrees, r=np.degrees)  # consistent with each other ...
+    with pytest.raises(InputError, match=r"columns 'u', 'v' integrate to a track up to"):
+        check_angle_channels(both, "trial")  # ... but not with u, v and the track
     with pytest.raises(InputError, match=r"column 'r' reaches .* r' = \|r\| L / U = "):
         check_angle_channels(both, "trial", ship.L)
 
@@ -159,3 +160,21 @@ def test_identification_refuses_a_trial_with_the_rudder_reversed():
     flipped = Trial(_with(_zigzag(), delta=np.negative, delta_c=np.negative), name="zz")
     with pytest.raises(InputError, match="zz: the ship turns away from its rudder"):
         build_problem([*training_trials()[:1], flipped], mariner())
+
+
+@pytest.mark.parametrize(
+    ("columns", "message"),
+    [
+        ({c: (lambda s: s * 3600 / 1852) for c in ("u", "v", "U")}, "integrate to a track"),
+        ({"x": lambda x: x / 0.3048, "y": lambda y: y / 0.3048}, "integrate to a track"),  # feet
+        ({"t": lambda t: 1.5 * t}, "integrate to a track"),
+        ({"psi": lambda psi: psi + math.radians(40)}, "integrate to a track"),
+        ({"U": lambda U: 2 * U}, "column 'U' is .* but sqrt\\(u\\^2 \\+ v\\^2\\)"),
+        ({"u": lambda u: np.where(np.arange(len(u)) == 7, 1e300, u)}, "column 'u' is 1e\\+300"),
+    ],
+)
+def test_velocities_speed_and_track_must_agree(columns, message):
+    """Speeds in knots, positions in feet, a time base off, a heading offset, a U column not
+    the speed of u, v, or garbage: each refused by every reader, the ship unknown."""
+    with pytest.raises(InputError, match=message):
+        check_angle_channels(_with(_turn(), **columns), "trial")

@@ -26,9 +26,8 @@ def test_a_turn_on_the_wrong_side_of_its_track_has_no_diameter_and_no_verdict():
     m = turning_metrics(Trial(data, name="mirrored"))
     assert m.tactical_diameter_m is None and m.transfer_m is None
     assert "not positive: not a turning circle" in m.reasons["tactical_diameter_m"]
-    result = trial_metrics(Trial(data, name="mirrored"), mariner().L)
-    verdicts = {c.name: c.passed for c in result.criteria}
-    assert verdicts["tactical_diameter"] is None
+    with pytest.raises(InputError, match="'mirrored': columns 'u', 'v' integrate to a track"):
+        trial_metrics(Trial(data, name="mirrored"), mariner().L)  # u, v do not follow it
 
 
 def test_a_turn_that_never_reaches_180_deg_says_why(tmp_path):
@@ -119,3 +118,49 @@ def test_resample_interpolates_and_holds_the_command():
     dropped = Trial(np.delete(zigzag.data, np.s_[100:106], axis=0), name="dropout")
     with pytest.raises(InputError, match=r"'dropout': 3.5 s between the samples at t = 49.5 "):
         dropped.resample(2.0)  # a logger's dropout: resampling would invent 6 samples
+
+
+def test_no_output_overwrites_or_deletes_an_input(tmp_path, monkeypatch):
+    """--force replaces an output folder, never one holding the command's inputs (the trial,
+    the coefficients, the current folder); no output file may be an input."""
+    turn, zigzag = training_trials()[:2]
+    turn.write(tmp_path / "turn.csv")
+    zigzag.write(tmp_path / "zigzag.csv")
+    (tmp_path / "notes.txt").write_text("mine")
+    runner = CliRunner()
+    coefficients = tmp_path / "c.json"
+    args = ["identify", str(tmp_path / "turn.csv"), str(tmp_path / "zigzag.csv")]
+    assert (
+        runner.invoke(app, [*args, "--ship", "mariner", "--out", str(coefficients)]).exit_code == 0
+    )
+    table = runner.invoke(
+        app,
+        [
+            *args,
+            "--ship",
+            "mariner",
+            "--out",
+            str(tmp_path / "d.json"),
+            "--table",
+            str(tmp_path / "turn.csv"),
+        ],
+    )
+    assert table.exit_code == 2 and "--table" in table.output and "is the input" in table.output
+    validate = [
+        "validate",
+        str(tmp_path / "turn.csv"),
+        "--ship",
+        "mariner",
+        "--coefficients",
+        str(coefficients),
+    ]
+    for out in (tmp_path, "."):
+        monkeypatch.chdir(tmp_path)
+        result = runner.invoke(app, [*validate, "--out", str(out), "--force"])
+        assert result.exit_code == 2 and "holds the input" in result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "c.json",
+        "notes.txt",
+        "turn.csv",
+        "zigzag.csv",
+    ]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
@@ -52,17 +52,16 @@ def _staged(path: Path) -> Iterator[str]:
 
 
 @contextmanager
-def staged_directory(path: str | Path, force: bool) -> Iterator[Path]:
+def staged_directory(
+    path: str | Path, force: bool, inputs: Iterable[str | Path] = ()
+) -> Iterator[Path]:
     """Yield an empty staging folder beside ``path`` that replaces ``path`` only on success.
 
-    An existing ``path`` is replaced only when ``force`` is true (checked before any work);
-    a failure leaves ``path`` as it was and removes the staging folder.
+    ``path`` is checked first (:func:`check_output_folder`, with the ``inputs``); a failure
+    leaves ``path`` as it was and removes the staging folder.
     """
     path = Path(path)
-    if path.exists() and not force:
-        raise InputError(f"output folder {str(path)!r} exists; use --force to overwrite it")
-    if path.exists() and not path.is_dir():
-        raise InputError(f"output folder {str(path)!r} is a file, not a folder")
+    check_output_folder(path, force, inputs)
     path.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
     try:
@@ -76,7 +75,36 @@ def staged_directory(path: str | Path, force: bool) -> Iterator[Path]:
             shutil.rmtree(stage)
 
 
-def check_output_paths(outputs: dict[str, tuple[Path | None, tuple[str, ...]]]) -> None:
+def check_output_folder(path: str | Path, force: bool, inputs: Iterable[str | Path] = ()) -> None:
+    """Refuse an output folder that exists (unless ``force``), is a file, or is or holds one
+    of the ``inputs`` (files or folders the command reads), which replacing it would delete.
+    Commands call it before any work; :func:`staged_directory` again before writing."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"output folder {str(path)!r} is a file, not a folder")
+    _check_not_an_input("output folder", path, inputs, folder=True)
+    if path.exists() and not force:
+        raise InputError(f"output folder {str(path)!r} exists; use --force to overwrite it")
+
+
+def _check_not_an_input(what: str, path: Path, inputs: Iterable[str | Path], folder: bool) -> None:
+    """Refuse ``path`` when it is one of ``inputs`` or, for a ``folder``, holds one."""
+    target = path.resolve()
+    for given in inputs:
+        if not Path(given).exists():  # e.g. a built-in ship's name
+            continue
+        source = Path(given).resolve()
+        if source == target or (folder and target in source.parents):
+            relation = "is" if source == target else "holds"
+            raise InputError(
+                f"{what} {str(path)!r} {relation} the input {str(given)!r}, which writing it "
+                "would destroy; give another"
+            )
+
+
+def check_output_paths(
+    outputs: dict[str, tuple[Path | None, tuple[str, ...]]], inputs: Iterable[str | Path] = ()
+) -> None:
     """Refuse, before any work, output paths that could not be written.
 
     Parameters
@@ -89,8 +117,10 @@ def check_output_paths(outputs: dict[str, tuple[Path | None, tuple[str, ...]]]) 
     ------
     InputError
         Naming the flag and the path: a suffix not allowed, a missing or unwritable folder, a
-        path that is a folder, or two flags naming the same file.
+        path that is a folder, one of the ``inputs`` (files the command reads), or two flags
+        naming the same file.
     """
+    inputs = list(inputs)
     seen: dict[Path, str] = {}
     for flag, (path, suffixes) in outputs.items():
         if path is None:
@@ -110,6 +140,7 @@ def check_output_paths(outputs: dict[str, tuple[Path | None, tuple[str, ...]]]) 
             raise InputError(f"{flag} {path}: is a folder, not a file name")
         if path.exists() and not os.access(path, os.W_OK):
             raise InputError(f"{flag} {path}: the existing file is not writable")
+        _check_not_an_input(flag, path, inputs, folder=False)
         key = path.resolve()
         if key in seen:
             raise InputError(

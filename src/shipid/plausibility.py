@@ -83,6 +83,14 @@ RUDDERLESS_SWING = 0.05
 """... nor swing to both sides beyond this r' (2nd and 98th percentiles): a hull has no yaw
 restoring moment, so a yaw rate reverses only under rudder."""
 
+MAX_SPEED = 100.0
+"""m/s: no ship's u, v or U exceeds this (a value beyond is a unit mistake, or garbage)."""
+SPEED_TOLERANCE = 1e-3
+"""Relative difference allowed between the column U and sqrt(u^2 + v^2) (resampling's)."""
+TRACK_MISS = 0.25
+"""u, v integrated in both frames miss the track x, y by more than this share of its length:
+a unit of u, v, x, y or t, or the heading, is wrong (a current offsets it by less)."""
+
 MUCH_BETTER = 3.0
 """The other velocity frame fits the track this many times better ..."""
 MATTERS = 0.01
@@ -120,6 +128,7 @@ def check_angle_channels(
     InputError
         Naming the column and the evidence, e.g. "column 'psi' looks like degrees".
     """
+    _check_speed_column(data, source)
     _check_rudder(data, source, rudder_limit)
     _check_rudder_follows_command(data, source)
     _check_heading(data, source)
@@ -129,6 +138,7 @@ def check_angle_channels(
         _check_rudderless_turn(data, source, length)
         if starboard_sign is not None:
             _check_turn_follows_rudder(data, source, length, starboard_sign)
+    _check_velocities_follow_track(data, source)
 
 
 def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | None) -> None:
@@ -278,6 +288,37 @@ def frame_looks_wrong(errors: dict[str, float], length: float, declared: str) ->
     of its ``length`` and the other frame fits it :data:`MUCH_BETTER` times better."""
     other = "earth" if declared == "body" else "body"
     return errors[declared] > MUCH_BETTER * errors[other] and errors[declared] > MATTERS * length
+
+
+def _check_speed_column(data: NDArray[np.float64], source: str) -> None:
+    """u, v and U within :data:`MAX_SPEED`, and U = sqrt(u^2 + v^2)."""
+    for column, j in (("u", _VU), ("v", _VV), ("U", _U)):
+        row = int(np.argmax(np.abs(data[:, j])))
+        if abs(data[row, j]) > MAX_SPEED:
+            raise InputError(
+                f"{source}: column {column!r} is {data[row, j]:.4g} m/s at row {row}, beyond "
+                f"{MAX_SPEED:g} m/s: no ship sails so fast (a unit of u, v, or of the x, y and "
+                "t they were estimated from, is wrong)"
+            )
+    speed = np.hypot(data[:, _VU], data[:, _VV])
+    gap = np.abs(data[:, _U] - speed)
+    row = int(np.argmax(gap - SPEED_TOLERANCE * speed))
+    if gap[row] > SPEED_TOLERANCE * speed[row] + 1e-9:
+        raise InputError(
+            f"{source}: column 'U' is {data[row, _U]:.6g} m/s at row {row}, but sqrt(u^2 + v^2) "
+            f"is {speed[row]:.6g} m/s: U must be the speed of u and v"
+        )
+
+
+def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> None:
+    t, x, y, psi = data[:, _T], data[:, _X], data[:, _Y], data[:, _PSI]
+    errors, length = frame_track_errors(t, x, y, psi, data[:, _VU], data[:, _VV])
+    if length > 0 and min(errors.values()) > TRACK_MISS * length:
+        raise InputError(
+            f"{source}: columns 'u', 'v' integrate to a track up to {errors['body']:.3g} m from "
+            f"x, y over its {length:.3g} m (rotated by psi; {errors['earth']:.3g} m as they are): "
+            "a unit of u, v (m/s), x, y (m) or t (s), or the heading psi, is wrong"
+        )
 
 
 def _check_velocity_frame(data: NDArray[np.float64], source: str) -> None:

@@ -763,7 +763,7 @@ def test_with_the_ship_a_wrong_froude_factor_warns_and_a_wrong_unit_is_refused(t
     positions = lacking_source(zigzag(), "uv")
     millimetres = write_source(tmp_path / "run2.txt", positions | {"X": 1e3 * positions["X"]})
     track = lacking_format(tmp_path / "track.toml", "uv")
-    with pytest.raises(InputError, match=r"run2\.txt: the approach speed is .* 1e\+03 times"):
+    with pytest.raises(InputError, match=r"run2\.txt: column 'u' is 7718 m/s .* no ship sails"):
         import_trial(millimetres, track, starboard_rudder=ship)  # x in mm declared m
 
 

@@ -24,10 +24,12 @@ def casestudy_command(
 ) -> None:
     """Import a case's measured trials, identify the model on its training trials, predict
     every other trial from its measured initial state and write a report."""
+    from shipid.files import check_output_folder
     from shipid.jobs.casestudy.case import load_case, run_case
     from shipid.jobs.casestudy.report import write_case
 
     loaded = load_case(case)
+    check_output_folder(out, force, [case, data or loaded.data])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = run_case(

@@ -153,7 +153,9 @@ def identify_command(
         raise InputError("--search tunes C and epsilon: use it with --method svr or svr-sklearn")
     if n_jobs < 1:
         raise InputError(f"--n-jobs must be at least 1 worker, got {n_jobs}")
-    check_output_paths({"--out": (out, (".json",)), "--table": (table, (".md", ".csv"))})
+    check_output_paths(
+        {"--out": (out, (".json",)), "--table": (table, (".md", ".csv"))}, [*trial_files, ship]
+    )
     given = [
         f
         for f, v in (("--segment", segment), ("--bootstrap", bootstrap), ("--seed", seed))

@@ -29,15 +29,17 @@ def import_command(
     force: Annotated[bool, typer.Option(help="Replace an existing output folder.")] = False,
 ) -> None:
     """Import measured trials into shipid CSV files (SI units, radians), all or nothing."""
-    from shipid.files import staged_directory
+    from shipid.files import check_output_folder, staged_directory
     from shipid.io import describe_import, import_trials, load_format
     from shipid.ship import load_ship
 
+    inputs = [*files, fmt, ship]
+    check_output_folder(out, force, inputs)
     format_ = load_format(fmt)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         trials = import_trials(files, format_, load_ship(ship))
-    with staged_directory(out, force) as stage:
+    with staged_directory(out, force, inputs) as stage:
         for trial in trials:
             trial.write(stage / f"{trial.name}.csv")
     for warning in caught:

@@ -149,7 +149,10 @@ def simulate_command(
     from shipid.simulate import simulate
     from shipid.trial import Trial
 
-    check_output_paths({"--out": (out, TRIAL_SUFFIXES), "--plot": (plot, FIGURE_SUFFIXES)})
+    check_output_paths(
+        {"--out": (out, TRIAL_SUFFIXES), "--plot": (plot, FIGURE_SUFFIXES)},
+        [path for path in (sequence, coefficients, ship) if path is not None],
+    )
     for flag, value in (("--duration", duration), ("--rate", rate), ("--max-step", max_step)):
         positive(value, flag)
     if not (math.isfinite(execute_time) and 0 <= execute_time < duration):

@@ -38,9 +38,11 @@ def validate_command(
     """Predict each measured trial from its measured initial state with the identified
     coefficients (turns with their measured rudder, zig-zags closed loop) and compare the
     IMO metrics; writes a report, a table and a figure per trial."""
+    from shipid.files import check_output_folder
     from shipid.jobs.validate import fitted_ship, validate_measured, write_validation
     from shipid.trial import Trial
 
+    check_output_folder(out, force, [*trial_files, coefficients, *(training or []), ship])
     fitted, approach = fitted_ship(ship, coefficients)
     trials = [Trial.read(path) for path in trial_files]
     trained = [Trial.read(path) for path in _trial_files(training or [])]

@@ -298,6 +298,12 @@ def _source(name: str, table: object, origin: str, folder: Path | None) -> Sourc
     files = table.get("files")
     if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
         raise InputError(f"{where}: files must be a list of glob patterns")
+    absolute = [f for f in files if Path(f).is_absolute()]
+    if absolute:
+        raise InputError(
+            f"{where}: files {absolute[0]!r} is an absolute path; the patterns are relative to "
+            "the data folder (the case's data, or --data)"
+        )
     return Source(
         name=name,
         format=load_format(_relative(str(table.get("format", "")), folder)),
@@ -314,6 +320,20 @@ def _import_source(source: Source, data: Path, ship: Ship) -> list[Trial]:
             "(give the data folder with --data)"
         )
     return import_trials(paths, source.format, ship)
+
+
+def _check_sources_distinct(trials: dict[str, list[Trial]]) -> None:
+    """Refuse a file that two sources match: it would be trained on and predicted, or
+    counted twice."""
+    owner: dict[str, str] = {}
+    for name, found in trials.items():
+        for trial in found:
+            if trial.name in owner:
+                raise InputError(
+                    f"trial {trial.name!r} is in sources {owner[trial.name]!r} and {name!r}: "
+                    "each file may belong to one source (a trained trial is not a prediction)"
+                )
+            owner[trial.name] = name
 
 
 def run_case(
@@ -335,6 +355,7 @@ def run_case(
     for source in case.sources:
         progress(f"importing {source.name}")
         trials[source.name] = _import_source(source, folder, case.ship)
+    _check_sources_distinct(trials)
     training = [t for name in case.train for t in trials[name]]
     pipeline = Pipeline(
         case.derivative, case.method, approach="trial", ignore_ends=case.ignore_ends
