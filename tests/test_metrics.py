@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from shipid import Trial, Turning, ZigZag, simulate
+from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
 from shipid.metrics import (
     criteria,
@@ -20,7 +21,10 @@ rad = math.radians
 
 
 def synthetic_trial(t, x, y, psi, delta_c, speed=5.0):
+    """A trial of the given track and heading, its rudder at the command but amidships at the
+    first sample (a command at t = 0 the rudder has not reached yet)."""
     zeros = np.zeros_like(t)
+    delta = np.where(np.arange(len(t)) == 0, 0.0, delta_c)
     north, east = np.gradient(x, t), np.gradient(y, t)  # body-fixed u, v consistent with the track
     columns = {
         "t": t,
@@ -30,7 +34,7 @@ def synthetic_trial(t, x, y, psi, delta_c, speed=5.0):
         "u": north * np.cos(psi) + east * np.sin(psi),
         "v": -north * np.sin(psi) + east * np.cos(psi),
         "r": np.gradient(psi, t),
-        "delta": delta_c,
+        "delta": delta,
         "delta_c": delta_c,
         "U": zeros + speed,
     }
@@ -282,3 +286,41 @@ def test_overshoots_of_a_heading_printed_to_a_tenth_of_a_degree():
     m = zigzag_metrics(synthetic_trial(t, 5.0 * t, np.zeros_like(t), printed, command))
     assert m.first_overshoot_deg == pytest.approx(10.0, abs=0.05)
     assert m.second_overshoot_deg == pytest.approx(10.0, abs=0.05)
+
+
+def test_a_record_starting_after_its_execute_is_refused(mariner):
+    """A 20/20 zig-zag cut 30 s after its execute: the rudder sits at its order from the
+    first sample, and no metric may be measured from there."""
+    record = simulate(mariner, ZigZag(math.radians(20), math.radians(20)), duration=300, rate=2)
+    cut = Trial(record.data[60:], name="cut")
+    with pytest.raises(InputError, match="'cut': the rudder is at its order .* from the first"):
+        zigzag_metrics(cut)
+
+
+def test_criteria_apply_to_measured_rudder_and_check_angles_near_nominal(mariner):
+    """A record's 10.7 deg plateau for a 10/10 zig-zag and 34.2 deg for a 35 deg turn are
+    those manoeuvres; a 15/5 zig-zag has no criterion."""
+    zz = simulate(mariner, ZigZag(math.radians(10.7), math.radians(10)), duration=300, rate=2)
+    names = [c.name for c in trial_metrics(zz, mariner.L).criteria]
+    assert names == ["initial_turning_distance", "first_overshoot_10_10", "second_overshoot_10_10"]
+    turn = simulate(mariner, Turning(math.radians(34.2)), duration=400, rate=2)
+    assert [c.name for c in trial_metrics(turn, mariner.L).criteria] == [
+        "advance",
+        "tactical_diameter",
+    ]
+    other = simulate(mariner, ZigZag(math.radians(15), math.radians(5)), duration=300, rate=2)
+    assert trial_metrics(other, mariner.L).criteria == ()
+
+
+def test_a_prbs_read_as_a_zigzag_has_no_overshoots(mariner):
+    """A pseudo-random rudder sequence reverses the rudder at no check heading: read as a
+    zig-zag, its "overshoots" would be negative; they are undefined, with the reason."""
+    from shipid.manoeuvres import RudderSequence
+
+    prbs = RudderSequence.prbs(math.radians(10), 10.0, 300.0, seed=1, execute_time=10.0)
+    record = simulate(mariner, prbs, duration=300, rate=2)
+    m = zigzag_metrics(record)
+    undefined = [
+        k for k in ("first_overshoot_deg", "second_overshoot_deg") if getattr(m, k) is None
+    ]
+    assert undefined and all("not a zig-zag" in m.reasons[k] for k in undefined)

@@ -29,6 +29,8 @@ Kind = Literal["turning", "zigzag"]
 KINDS: tuple[str, ...] = ("turning", "zigzag")
 _ORDER_TOLERANCE = math.radians(0.25)  # rad: a command this far from the resting rudder is an order
 _NEUTRAL_OFFSET = math.radians(2.0)  # rad: largest initial rudder angle taken as a neutral helm
+_NOMINAL_TOLERANCE = 1.5  # deg: a rudder or check angle this close to a standard one is it
+_NEGATIVE_OVERSHOOT = 1.0  # deg: an "overshoot" this far below zero is no zig-zag's
 _STEADY_WINDOW = 60.0  # s: the yaw rate must be settled over this last part of a turn
 _STEADY_TOLERANCE = 0.01  # relative change (trend, twice the scatter) of a settled yaw rate
 _STEADY_BLOCK = 10.0  # s: the scatter is that of the yaw rate's means over such blocks, which
@@ -51,6 +53,15 @@ class _Reference:
 
 def _reference(trial: Trial) -> _Reference:
     e = execute_index(trial)
+    order = float(trial.delta_c[e])
+    if e == 0 and abs(order) > _NEUTRAL_OFFSET and abs(float(trial.delta[0]) - order) <= (
+        _NEUTRAL_OFFSET
+    ):
+        raise InputError(
+            f"trial {trial.name!r}: the rudder is at its order ({math.degrees(order):.3g} deg) "
+            "from the first sample on: the record starts after its first execute, and "
+            "manoeuvre metrics are measured from the execute on a straight approach"
+        )
     if len(trial) - e < MIN_SAMPLES_AFTER_EXECUTE:
         raise InputError(
             f"trial {trial.name!r}: {len(trial) - e} sample(s) from the first rudder execute "
@@ -288,20 +299,26 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
     at_switch = _first_crossing(change, heading, ref.index)
     distance = cumulative_trapezoid(trial.U, trial.t, initial=0.0)  # sailed, not noisy fixes
     sigma = noise_sigma(np.unwrap(trial.psi)) if len(trial) >= 4 else 0.0
-    first, second = (
-        _overshoot(change, reversals, 0, heading, sigma),
-        _overshoot(-change, reversals, 1, heading, sigma),
-    )
+    overshoots = {
+        "first_overshoot_deg": (_overshoot(change, reversals, 0, heading, sigma), "second"),
+        "second_overshoot_deg": (_overshoot(-change, reversals, 1, heading, sigma), "third"),
+    }
     reasons = {}
     if at_switch is None:
         never = f"the heading change never reaches {math.degrees(heading):g} deg"
         reasons = {"time_to_second_execute_s": never, "initial_turning_distance_m": never}
-    for name, value, which in (
-        ("first_overshoot_deg", first, "second"),
-        ("second_overshoot_deg", second, "third"),
-    ):
+    for name, (value, which) in overshoots.items():
         if value is None:
             reasons[name] = f"the record ends before the heading peak after the {which} execute"
+        elif value < -_NEGATIVE_OVERSHOOT:
+            reasons[name] = (
+                f"the heading stays {-value:.3g} deg short of the check angle after the {which} "
+                "execute: the rudder was not reversed at a check heading (not a zig-zag; a "
+                "PRBS or other sequence?)"
+            )
+    first, second = (
+        None if name in reasons else value for name, (value, _) in overshoots.items()
+    )
     return ZigZagMetrics(
         first_execute="starboard" if sign > 0 else "port",
         rudder_deg=math.degrees(float(np.max(np.abs(trial.delta_c)))),
@@ -482,6 +499,8 @@ def criteria(
     Turning circles with 35 deg of rudder or more: advance <= 4.5 L, tactical diameter
     <= 5 L.  10/10 zig-zags: initial turning distance <= 2.5 L and the L/V-dependent
     overshoot limits of :func:`overshoot_limits`; 20/20 zig-zags: first overshoot <= 25 deg.
+    A measured rudder or check angle within 1.5 deg of the nominal one counts as it (a
+    record's plateau of 10.7 deg for 10, 34.2 for 35; a check angle read as 21 for 20).
     The stopping criterion needs a propulsion model and is not judged here.
 
     Parameters
@@ -497,14 +516,17 @@ def criteria(
         return Criterion(name, value, limit, unit, None if value is None else bool(value <= limit))
 
     if isinstance(metrics, TurningMetrics):
-        if round(metrics.rudder_deg, 6) < 35:
+        if metrics.rudder_deg < 35 - _NOMINAL_TOLERANCE:
             return []
         return [
             judge("advance", metrics.advance_m, 4.5 * length, "m"),
             judge("tactical_diameter", metrics.tactical_diameter_m, 5.0 * length, "m"),
         ]
-    rudder, heading = round(metrics.rudder_deg, 6), round(metrics.heading_deg, 6)
-    if rudder == heading == 10:
+    def nominal(angle: float) -> bool:
+        return all(abs(value - angle) <= _NOMINAL_TOLERANCE for value in (rudder, heading))
+
+    rudder, heading = metrics.rudder_deg, metrics.heading_deg
+    if nominal(10):
         first, second = overshoot_limits(length / speed)
         return [
             judge(
@@ -513,7 +535,7 @@ def criteria(
             judge("first_overshoot_10_10", metrics.first_overshoot_deg, first, "deg"),
             judge("second_overshoot_10_10", metrics.second_overshoot_deg, second, "deg"),
         ]
-    if rudder == heading == 20:
+    if nominal(20):
         return [judge("first_overshoot_20_20", metrics.first_overshoot_deg, 25.0, "deg")]
     return []
 
@@ -579,6 +601,7 @@ def trial_metrics(
     heading: float | None = None,
     rudder_limit: float | None = None,
     check: bool = True,
+    starboard_sign: float | None = None,
 ) -> TrialMetrics:
     """All metrics and applicable criteria of one trial.
 
@@ -596,14 +619,21 @@ def trial_metrics(
     check : bool
         Check the angle channels first (:func:`shipid.plausibility.check_angle_channels`);
         false for simulated records, which are consistent by construction.
+    starboard_sign : float, optional
+        The sign of a rudder angle that turns the ship to starboard: the check then refuses a
+        trial that turns away from its rudder.
     """
     if check:
-        check_angle_channels(trial.data, f"trial {trial.name!r}", length, rudder_limit)
+        check_angle_channels(
+            trial.data, f"trial {trial.name!r}", length, rudder_limit, starboard_sign
+        )
     kind = kind or infer_kind(trial)
     if kind not in KINDS:
         raise InputError(f"kind must be one of {KINDS}, got {kind!r}")
     metrics = turning_metrics(trial) if kind == "turning" else zigzag_metrics(trial, heading)
     speed = _reference(trial).speed
+    if speed <= 0:
+        raise InputError(f"trial {trial.name!r}: the ship is at rest at its first execute")
     return TrialMetrics(
         kind, metrics, length, length / speed, tuple(criteria(metrics, length, speed))
     )

@@ -251,6 +251,7 @@ def metrics_command(
         kind=kind.value if kind else None,
         heading=None if heading is None else positive_radians(heading, "--heading"),
         rudder_limit=loaded.rudder.max_angle,
+        starboard_sign=loaded.known_starboard_rudder_sign(),
     )
     if as_json:
         typer.echo(json.dumps(result.to_dict(), indent=2))
@@ -271,6 +272,10 @@ def metrics_command(
             f"{_with_unit(criterion.limit, criterion.unit, loaded.L)}: {verdict}",
         )
     console.print(table)
+    if not result.criteria:
+        console.print(
+            "criteria: none apply (MSC.137(76) judges 35 deg turns and 10/10, 20/20 zig-zags)"
+        )
     for key, reason in result.reasons.items():
         console.print(f"{_SHOWN[key][0]} ({_SHOWN[key][1]}): not reached: {reason}")
 
