@@ -293,7 +293,7 @@ def test_a_record_starting_after_its_execute_is_refused(mariner):
     first sample, and no metric may be measured from there."""
     record = simulate(mariner, ZigZag(math.radians(20), math.radians(20)), duration=300, rate=2)
     cut = Trial(record.data[60:], name="cut")
-    with pytest.raises(InputError, match="'cut': the rudder is at its order .* from the first"):
+    with pytest.raises(InputError, match=r"'cut': the rudder is at its order .* from the first"):
         zigzag_metrics(cut)
 
 
