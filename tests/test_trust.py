@@ -164,3 +164,25 @@ def test_no_output_overwrites_or_deletes_an_input(tmp_path, monkeypatch):
         "turn.csv",
         "zigzag.csv",
     ]
+
+
+def test_a_trial_given_twice_is_refused(tmp_path):
+    """The same records twice (the same file, or a copy) would be counted twice in a fit."""
+    turn, zigzag = training_trials()[:2]
+    turn.write(tmp_path / "turn.csv")
+    turn.write(tmp_path / "copy.csv")
+    zigzag.write(tmp_path / "zigzag.csv")
+    runner = CliRunner()
+    out = ["--ship", "mariner", "--out", str(tmp_path / "c.json")]
+    for twice, message in (
+        ("turn.csv", "a trial named 'turn' is given already"),
+        ("copy.csv", "the same records as"),
+    ):
+        files = [str(tmp_path / "turn.csv"), str(tmp_path / "zigzag.csv"), str(tmp_path / twice)]
+        result = runner.invoke(app, ["identify", *files, *out])
+        assert result.exit_code == 2 and message in result.output
+    assert not (tmp_path / "c.json").exists()
+    levels = runner.invoke(
+        app, ["study", "noise", "--levels", "0.01,0.01", "--out", str(tmp_path / "s")]
+    )
+    assert levels.exit_code == 2 and "given twice" in levels.output

@@ -54,8 +54,10 @@ class _Reference:
 def _reference(trial: Trial) -> _Reference:
     e = execute_index(trial)
     order = float(trial.delta_c[e])
-    if e == 0 and abs(order) > _NEUTRAL_OFFSET and abs(float(trial.delta[0]) - order) <= (
-        _NEUTRAL_OFFSET
+    if (
+        e == 0
+        and abs(order) > _NEUTRAL_OFFSET
+        and abs(float(trial.delta[0]) - order) <= (_NEUTRAL_OFFSET)
     ):
         raise InputError(
             f"trial {trial.name!r}: the rudder is at its order ({math.degrees(order):.3g} deg) "
@@ -316,9 +318,7 @@ def zigzag_metrics(trial: Trial, heading: float | None = None) -> ZigZagMetrics:
                 "execute: the rudder was not reversed at a check heading (not a zig-zag; a "
                 "PRBS or other sequence?)"
             )
-    first, second = (
-        None if name in reasons else value for name, (value, _) in overshoots.items()
-    )
+    first, second = (None if name in reasons else value for name, (value, _) in overshoots.items())
     return ZigZagMetrics(
         first_execute="starboard" if sign > 0 else "port",
         rudder_deg=math.degrees(float(np.max(np.abs(trial.delta_c)))),
@@ -522,6 +522,7 @@ def criteria(
             judge("advance", metrics.advance_m, 4.5 * length, "m"),
             judge("tactical_diameter", metrics.tactical_diameter_m, 5.0 * length, "m"),
         ]
+
     def nominal(angle: float) -> bool:
         return all(abs(value - angle) <= _NOMINAL_TOLERANCE for value in (rudder, heading))
 

@@ -216,6 +216,29 @@ class Trials(list[Trial]):
         return trial_figure(self, labels, title=title, ship=ship)
 
 
+def read_distinct(paths: Sequence[str | Path]) -> list[Trial]:
+    """The trials of ``paths`` (:meth:`Trial.read`), refusing two of one name (their outputs,
+    figures and table rows, would be confused) or of the same records under two names (a
+    fit would count them twice, halving its standard errors)."""
+    trials = [Trial.read(path) for path in paths]
+    seen: dict[str, str | Path] = {}
+    for path, trial in zip(paths, trials, strict=True):
+        if trial.name in seen:
+            raise InputError(
+                f"{path}: a trial named {trial.name!r} is given already ({seen[trial.name]}); "
+                "give each trial once, under its own file name"
+            )
+        seen[trial.name] = path
+    for i, trial in enumerate(trials):
+        for other, path in zip(trials[:i], paths[:i], strict=False):
+            if trial.data.shape == other.data.shape and np.array_equal(trial.data, other.data):
+                raise InputError(
+                    f"{paths[i]}: the same records as {path}: a trial given twice would be "
+                    "counted twice"
+                )
+    return trials
+
+
 def check_trial_data(
     data: NDArray[np.float64],
     source: str,

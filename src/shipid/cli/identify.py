@@ -79,8 +79,9 @@ def identify_command(
     remedy: Annotated[
         str,
         typer.Option(
-            help="Drift remedy against noisy accelerations: none; noise-injection[:K] (fit "
-            "on K noisy copies); difference (fit differences of successive samples); "
+            help="Drift remedy against noisy accelerations: none; noise-injection[:K] (noise of "
+            "K times each feature's RMS added to the features, 0 < K <= 1, default 0.01); "
+            "difference (fit differences of successive samples); "
             "structured[:TIES] (tie coefficients the physics relates)."
         ),
     ] = "none",
@@ -145,7 +146,7 @@ def identify_command(
     from shipid.model import get_model
     from shipid.noise import parse_noise_sigma
     from shipid.ship import load_ship
-    from shipid.trial import Trial
+    from shipid.trial import read_distinct
 
     if search and remedy != "none":
         raise InputError("--search tunes C and epsilon without a remedy: drop --remedy or --search")
@@ -190,7 +191,7 @@ def identify_command(
         ignore_ends=ignore_ends,
     )
     loaded = load_ship(ship) if model is None else load_ship(ship).with_model(get_model(model))
-    trials = [Trial.read(path) for path in trial_files]
+    trials = read_distinct(trial_files)
     total = sum(len(trial) for trial in trials)
     if total > MAX_SAMPLES:
         raise InputError(

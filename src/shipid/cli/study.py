@@ -24,14 +24,20 @@ def _split(text: str, option: str) -> list[str]:
     parts = [part.strip() for part in text.split(",") if part.strip()]
     if not parts:
         raise InputError(f"{option}: give a comma-separated list")
+    if len(set(parts)) < len(parts):
+        raise InputError(f"{option} {text!r}: an entry is given twice (each is run once)")
     return parts
 
 
 def _levels(text: str) -> list[float]:
+    parts = _split(text, "--levels")
     try:
-        return [float(part) for part in _split(text, "--levels")]
+        levels = [float(part) for part in parts]
     except ValueError:
         raise InputError(f"--levels {text!r}: give numbers, e.g. 0,0.005,0.01") from None
+    if len(set(levels)) < len(levels):
+        raise InputError(f"--levels {text!r}: a level is given twice (each is run once)")
+    return levels
 
 
 @study_app.command("noise")

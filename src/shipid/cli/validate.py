@@ -40,11 +40,11 @@ def validate_command(
     IMO metrics; writes a report, a table and a figure per trial."""
     from shipid.files import check_output_folder
     from shipid.jobs.validate import fitted_ship, validate_measured, write_validation
-    from shipid.trial import Trial
+    from shipid.trial import Trial, read_distinct
 
     check_output_folder(out, force, [*trial_files, coefficients, *(training or []), ship])
     fitted, approach = fitted_ship(ship, coefficients)
-    trials = [Trial.read(path) for path in trial_files]
+    trials = read_distinct(trial_files)
     trained = [Trial.read(path) for path in _trial_files(training or [])]
     if trained:
         names = ", ".join(trial.name for trial in trained)

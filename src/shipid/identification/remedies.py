@@ -81,8 +81,11 @@ class NoiseInjection:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.level) and self.level >= 0):
-            raise InputError(f"noise-injection level must be non-negative, got {self.level!r}")
+        if not (np.isfinite(self.level) and 0 <= self.level <= 1):
+            raise InputError(
+                f"noise-injection level must be a fraction of the features' RMS in [0, 1] "
+                f"(0.01: 1 %), got {self.level!r}"
+            )
 
     def apply(self, problem: RegressionProblem) -> tuple[RegressionProblem, Expand]:
         """Features plus seeded noise; coefficients map back unchanged."""
