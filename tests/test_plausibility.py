@@ -171,6 +171,7 @@ def test_identification_refuses_a_trial_with_the_rudder_reversed():
         ({"psi": lambda psi: psi + math.radians(40)}, "integrate to a track"),
         ({"U": lambda U: 2 * U}, "column 'U' is .* but sqrt\\(u\\^2 \\+ v\\^2\\)"),
         ({"u": lambda u: np.where(np.arange(len(u)) == 7, 1e300, u)}, "column 'u' is 1e\\+300"),
+        ({"r": lambda r: np.where(np.arange(len(r)) == 7, 1e300, r)}, "no ship turns so fast"),
     ],
 )
 def test_velocities_speed_and_track_must_agree(columns, message):

@@ -225,6 +225,10 @@ def test_bad_dimensional_inputs_name_the_key_and_the_file(tmp_path, edit, messag
             "key coefficients.Yv = -1160 is beyond 5: prime coefficients are nondimensional",
         ),
         (
+            lambda s: s.replace("Yvdot = -748e-5", "Yvdot = 748e-5"),
+            "key added_mass.Yvdot = 0.00748 is positive",
+        ),
+        (
             lambda s: s.replace("Iz = 39.2e-5", "Iz = 39.2"),
             "key mass.Iz gives a yaw radius of gyration about G of 70.1 L",
         ),

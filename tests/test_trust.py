@@ -115,6 +115,8 @@ def test_resample_interpolates_and_holds_the_command():
     assert set(np.unique(quarter.delta_c)) <= set(np.unique(zigzag.delta_c))
     with pytest.raises(InputError, match="positive number of Hz"):
         zigzag.resample(0)
+    with pytest.raises(InputError, match="over 10 times its own 2 Hz"):
+        zigzag.resample(1e6)
     dropped = Trial(np.delete(zigzag.data, np.s_[100:106], axis=0), name="dropout")
     with pytest.raises(InputError, match=r"'dropout': 3.5 s between the samples at t = 49.5 "):
         dropped.resample(2.0)  # a logger's dropout: resampling would invent 6 samples

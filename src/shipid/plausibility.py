@@ -83,8 +83,21 @@ RUDDERLESS_SWING = 0.05
 """... nor swing to both sides beyond this r' (2nd and 98th percentiles): a hull has no yaw
 restoring moment, so a yaw rate reverses only under rudder."""
 
-MAX_SPEED = 100.0
-"""m/s: no ship's u, v or U exceeds this (a value beyond is a unit mistake, or garbage)."""
+_SPEED_WHY = (
+    "no ship sails so fast (a unit of u, v, or of the x, y and t they were estimated from, is "
+    "wrong)"
+)
+MAGNITUDES: dict[str, tuple[float, str, str]] = {
+    "t": (1e9, "s", "over 30 years (is its unit s?)"),
+    "x": (1e8, "m", "beyond the Earth (is its unit m?)"),
+    "y": (1e8, "m", "beyond the Earth (is its unit m?)"),
+    "u": (100.0, "m/s", _SPEED_WHY),
+    "v": (100.0, "m/s", _SPEED_WHY),
+    "U": (100.0, "m/s", _SPEED_WHY),
+    "r": (10.0, "rad/s", "no ship turns so fast (is its unit rad/s?)"),
+}
+"""Bound, unit and what is wrong beyond it, per trial column (the channels' garbage, or a
+unit off by far more than the other checks look for); angles are bounded by their own checks."""
 SPEED_TOLERANCE = 1e-3
 """Relative difference allowed between the column U and sqrt(u^2 + v^2) (resampling's)."""
 TRACK_MISS = 0.25
@@ -98,6 +111,7 @@ MATTERS = 0.01
 
 _DEG = 180 / math.pi
 _T, _X, _Y, _PSI, _VU, _VV, _R, _DELTA, _DELTA_C, _U = range(10)  # shipid.trial.COLUMNS
+COLUMN_INDEX = {"t": _T, "x": _X, "y": _Y, "u": _VU, "v": _VV, "r": _R, "U": _U}
 
 
 def check_angle_channels(
@@ -291,14 +305,14 @@ def frame_looks_wrong(errors: dict[str, float], length: float, declared: str) ->
 
 
 def _check_speed_column(data: NDArray[np.float64], source: str) -> None:
-    """u, v and U within :data:`MAX_SPEED`, and U = sqrt(u^2 + v^2)."""
-    for column, j in (("u", _VU), ("v", _VV), ("U", _U)):
+    """Every column within its :data:`MAGNITUDES` bound, and U = sqrt(u^2 + v^2)."""
+    for column, (bound, unit, why) in MAGNITUDES.items():
+        j = COLUMN_INDEX[column]
         row = int(np.argmax(np.abs(data[:, j])))
-        if abs(data[row, j]) > MAX_SPEED:
+        if abs(data[row, j]) > bound:
             raise InputError(
-                f"{source}: column {column!r} is {data[row, j]:.4g} m/s at row {row}, beyond "
-                f"{MAX_SPEED:g} m/s: no ship sails so fast (a unit of u, v, or of the x, y and "
-                "t they were estimated from, is wrong)"
+                f"{source}: column {column!r} is {data[row, j]:.4g} {unit} at row {row}, beyond "
+                f"{bound:g} {unit}: {why}"
             )
     speed = np.hypot(data[:, _VU], data[:, _VV])
     gap = np.abs(data[:, _U] - speed)

@@ -523,8 +523,16 @@ def _prime_added_mass(
     particulars: Mapping[str, float],
     origin: str,
 ) -> dict[str, float]:
-    """The five added-mass derivatives in the prime system from [added_mass] in either units."""
+    """The five added-mass derivatives in the prime system from [added_mass] in either units;
+    Xudot, Yvdot and Nrdot must not be positive (the water adds mass and inertia)."""
     if units == "prime":
+        for name in ("Xudot", "Yvdot", "Nrdot"):
+            if numbers[name] > 0:
+                raise InputError(
+                    f"{origin}: key added_mass.{name} = {numbers[name]:g} is positive: the "
+                    "added-mass derivatives are negative (m' - Xudot' is the surge mass); "
+                    "is its sign right?"
+                )
         return numbers
     if "draft" not in particulars:
         raise InputError(

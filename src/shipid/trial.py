@@ -43,6 +43,8 @@ COLUMNS: tuple[str, ...] = ("t", "x", "y", "psi", "u", "v", "r", "delta", "delta
 OPTIONAL_COLUMNS: tuple[str, ...] = ("n",)
 MAX_GAP = 3.0
 """Median sample intervals between two samples beyond which a trial is not resampled."""
+MAX_UPSAMPLING = 10.0
+"""Largest ratio of a resampling rate to the trial's own."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,12 +126,19 @@ class Trial:
         Raises
         ------
         InputError
-            If ``rate`` is not a positive number or gives fewer than two samples, or if two
+            If ``rate`` is not a positive number, over :data:`MAX_UPSAMPLING` times the
+            trial's own or gives fewer than two samples, or if two
             samples are more than :data:`MAX_GAP` median intervals apart (samples are missing
             there, and resampling would invent them).
         """
         if not (math.isfinite(rate) and rate > 0):
             raise InputError(f"resampling rate must be a positive number of Hz, got {rate!r}")
+        own = 1.0 / self.sample_interval
+        if rate > MAX_UPSAMPLING * own:
+            raise InputError(
+                f"trial {self.name!r}: resampling at {rate:g} Hz is over {MAX_UPSAMPLING:g} times "
+                f"its own {own:.4g} Hz: interpolated samples carry nothing new"
+            )
         t = self.t
         steps = np.diff(t)
         gap = int(np.argmax(steps))

@@ -48,8 +48,15 @@ CASES = [
     ([*SIM, "--out", "{tmp}/[red]x[/]/a.csv"], "folder '{tmp}/[red]x[/]' does not exist"),
     ([*SIM, "--manoeuvre", "turning", "--heading", "5", "--out", "{tmp}/a.csv"], "--heading ap"),
     ([*SIM, "--hold", "5", "--out", "{tmp}/a.csv"], "--hold applies to --manoeuvre prbs only"),
+    ([*SIM, "--side", "port", "--out", "{tmp}/a.csv"], "--side applies to --manoeuvre turning"),
+    ([*SIM, "--manoeuvre", "turning", "--first", "port", "--out", "{tmp}/a.csv"], "--first ap"),
+    (
+        [*IDENTIFY, "{turn}", "{zigzag}", "--savgol-window", "9", "--out", "{tmp}/c.json"],
+        "--savgol-window apply only with --derivative savgol",
+    ),
     ([*SIM, "--execute-time", "90", "--out", "{tmp}/a.csv"], "--execute-time 90 s must lie"),
     ([*SIM, "--rate", "0", "--out", "{tmp}/a.csv"], "--rate must be a positive number"),
+    ([*SIM, "--rate", "5000", "--out", "{tmp}/a.csv"], "--rate 5000 Hz: at most 100 Hz"),
     ([*SIM, "--coefficients", "{partial}", "--out", "{tmp}/a.csv"], "missing: Xu, Xuu"),
     (
         [*IDENTIFY, "{turn}", "{zigzag}", "--search", "--n-jobs", "0", "--out", "{tmp}/c.json"],

@@ -150,3 +150,18 @@ def test_the_noise_share_is_the_noise_variance_over_the_estimated_one():
     share = noise_share(FivePointDifference(), [white], [0.5])
     assert share is not None and abs(share[0] - 1) < 0.05
     assert noise_share(SmoothingSpline(), [white], [0.5]) is None  # not a fixed linear filter
+
+
+def test_trials_far_from_the_ships_u0_warn_when_expanded_about_it():
+    """A ship file whose U0 is in knots (15 for 7.7 m/s): expanding the trials about it
+    misleads, and the fit says so (not about their own approach speeds)."""
+    from dataclasses import replace
+
+    from shipid.identification.pipeline import IdentifiabilityWarning
+
+    knots = replace(mariner(), U0=15.0)
+    with pytest.warns(IdentifiabilityWarning, match=r"approaches at 7.7.* U0 of 15 m/s"):
+        Pipeline("central4", "ols").fit(training_trials(), knots)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", IdentifiabilityWarning)
+        Pipeline("central4", "ols", approach="trial").fit(training_trials(), knots)

@@ -242,6 +242,8 @@ def test_body_fixed_velocities_declared_earth_fixed_warn(tmp_path):
         TrialConsistencyWarning, match="declared earth-fixed, but integrated as body"
     ):
         _import(tmp_path, source_columns(zigzag()), frame={"velocities": "earth"})
+    with pytest.raises(InputError, match=r'miss them by .* set \[frame\] velocities = "body"'):
+        _import(tmp_path, source_columns(turn()), frame={"velocities": "earth"})  # far off
 
 
 def test_correct_frames_do_not_warn(tmp_path):

@@ -71,8 +71,12 @@ def identify_command(
         bool,
         typer.Option(help="Choose C and epsilon per equation by leave-one-manoeuvre-out search."),
     ] = False,
-    savgol_window: Annotated[int, typer.Option(help="Savitzky-Golay window, samples.")] = 7,
-    savgol_order: Annotated[int, typer.Option(help="Savitzky-Golay polynomial order.")] = 3,
+    savgol_window: Annotated[
+        int | None, typer.Option(help="Savitzky-Golay window, samples [default: 7].")
+    ] = None,
+    savgol_order: Annotated[
+        int | None, typer.Option(help="Savitzky-Golay polynomial order [default: 3].")
+    ] = None,
     n_jobs: Annotated[
         int, typer.Option(help="Parallel workers (>= 1) for --search and --bootstrap.")
     ] = 2,
@@ -167,8 +171,17 @@ def identify_command(
     sigma = {} if noise_sigma is None else parse_noise_sigma(noise_sigma)
     if sigma and not (refine or derivative.value == "kalman"):
         raise InputError("--noise-sigma applies to --derivative kalman and to --refine")
+    savgol = {"--savgol-window": savgol_window, "--savgol-order": savgol_order}
+    given_savgol = [flag for flag, value in savgol.items() if value is not None]
+    if given_savgol and derivative.value != "savgol":
+        raise InputError(f"{', '.join(given_savgol)} apply only with --derivative savgol")
     options: dict[str, object] = (
-        {"window": savgol_window, "order": savgol_order} if derivative.value == "savgol" else {}
+        {
+            "window": 7 if savgol_window is None else savgol_window,
+            "order": 3 if savgol_order is None else savgol_order,
+        }
+        if derivative.value == "savgol"
+        else {}
     )
     if derivative.value == "kalman" and sigma:
         options["sigma"] = sigma

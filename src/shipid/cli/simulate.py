@@ -61,8 +61,8 @@ def build_manoeuvre(
     ship: Ship,
     rudder: float | None,
     heading: float | None,
-    first: Direction,
-    side: Direction,
+    first: Direction | None,
+    side: Direction | None,
     execute_time: float,
     hold: float,
     duration: float,
@@ -72,6 +72,9 @@ def build_manoeuvre(
     """The manoeuvre the ``simulate`` options describe (angles given in degrees)."""
     from shipid.io.files import read_rudder_sequence
     from shipid.manoeuvres import RudderSequence, Turning, ZigZag
+
+    side = side or Direction.starboard
+    first = first or Direction.starboard
 
     if kind is ManoeuvreKind.sequence:
         if sequence is None:
@@ -86,6 +89,10 @@ def build_manoeuvre(
         )
     angle = delta if heading is None else positive_radians(heading, "--heading")
     return ZigZag(delta, angle, first=first.value, execute_time=execute_time)
+
+
+MAX_RATE = 100.0
+"""Hz: the largest output rate ``simulate`` writes (a 300 s record: 30 000 samples)."""
 
 
 @app.command("simulate")
@@ -104,8 +111,12 @@ def simulate_command(
             "(default: the rudder angle)."
         ),
     ] = None,
-    first: Annotated[Direction, typer.Option(help="Zig-zag first execute.")] = Direction.starboard,
-    side: Annotated[Direction, typer.Option(help="Turning side.")] = Direction.starboard,
+    first: Annotated[
+        Direction | None, typer.Option(help="Zig-zag first execute [default: starboard].")
+    ] = None,
+    side: Annotated[
+        Direction | None, typer.Option(help="Turning side [default: starboard].")
+    ] = None,
     execute_time: Annotated[
         float, typer.Option(help="Time of the first rudder order, s (before --duration).")
     ] = 0.0,
@@ -155,13 +166,17 @@ def simulate_command(
     )
     for flag, value in (("--duration", duration), ("--rate", rate), ("--max-step", max_step)):
         positive(value, flag)
+    if rate > MAX_RATE:
+        raise InputError(f"--rate {rate:g} Hz: at most {MAX_RATE:g} Hz (a manoeuvre needs less)")
     if not (math.isfinite(execute_time) and 0 <= execute_time < duration):
         raise InputError(
             f"--execute-time {execute_time:g} s must lie in [0, --duration {duration:g} s)"
         )
     if seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {seed}")
-    _refuse_ignored(manoeuvre, heading=heading, hold=hold, sequence=sequence)
+    _refuse_ignored(
+        manoeuvre, heading=heading, first=first, side=side, hold=hold, sequence=sequence
+    )
     with shown_warnings():
         loaded = load_ship_with(ship, coefficients, partial)
     plan = build_manoeuvre(
@@ -203,6 +218,8 @@ def _refuse_ignored(kind: ManoeuvreKind, **given: object) -> None:
     """Refuse a flag that the manoeuvre ``kind`` would ignore."""
     applies = {
         "heading": ManoeuvreKind.zigzag,
+        "first": ManoeuvreKind.zigzag,
+        "side": ManoeuvreKind.turning,
         "hold": ManoeuvreKind.prbs,
         "sequence": ManoeuvreKind.sequence,
     }
@@ -253,6 +270,8 @@ def metrics_command(
         rudder_limit=loaded.rudder.max_angle,
         starboard_sign=loaded.known_starboard_rudder_sign(),
     )
+    if heading is not None and result.kind != "zigzag":
+        raise InputError("--heading is the zig-zag heading angle; this trial is a turn")
     if as_json:
         typer.echo(json.dumps(result.to_dict(), indent=2))
         return

@@ -77,6 +77,8 @@ def noise_command(
     from shipid.executor import Executor, ProgressLine
     from shipid.study import StudySettings, run_study_folder
 
+    if resume and force:
+        raise InputError("--resume continues the output folder, --force replaces it: give one")
     result = run_study_folder(
         out,
         _levels(levels),

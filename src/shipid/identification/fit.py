@@ -170,6 +170,12 @@ def fit_problem(
         diagnostics[equation].update(fitted.info, intercept=fitted.intercept)
         values.update(zip(problem.column_names[equation], map(float, fitted.coef), strict=True))
     values = expand(values)
+    broken = [name for name, value in values.items() if not np.isfinite(value)]
+    if broken:
+        raise InputError(
+            f"the regression gave non-finite coefficient(s) {', '.join(broken)}: the trials' "
+            "values overflow it (check their units), or its columns are degenerate"
+        )
     used = {
         "derivative": problem.derivative,
         "n_samples": problem.n_samples,

@@ -278,6 +278,7 @@ class Pipeline:
         problem = build_problem(trials, ship, self.derivative, speeds, self.ignore_ends)
         if warn:
             notes = [note for trial in trials if (note := propeller_varies(trial)) is not None]
+            notes += self._off_approach(trials, ship)
             for message in (
                 check_identifiable(problem) + check_noise(trials, self.derivative) + notes
             ):
@@ -300,6 +301,28 @@ class Pipeline:
     def _remedy(self, seed: int) -> Remedy | None:
         """The remedy object; a spec's noise injection seeded by ``seed``."""
         return parse_remedy(self.remedy, seed=seed) if isinstance(self.remedy, str) else self.remedy
+
+    def _off_approach(self, trials: list[Trial], ship: Ship) -> list[str]:
+        """Why expanding about the ship's U0 misleads: trials approaching at another speed
+        (beyond :data:`shipid.io.consistency.APPROACH_SPEED_WARN`); none for ``"trial"``."""
+        if self.approach != "ship":
+            return []
+        from shipid.io.consistency import APPROACH_SPEED_WARN
+        from shipid.validation import approach_speed
+
+        notes = []
+        for trial in trials:
+            try:
+                speed = approach_speed(trial)
+            except InputError:  # never ordered: no approach (the fit says what is wrong)
+                continue
+            if abs(speed / ship.U0 - 1.0) > APPROACH_SPEED_WARN:
+                notes.append(
+                    f"trial {trial.name!r} approaches at {speed:.4g} m/s, but the model is "
+                    f"expanded about the ship's U0 of {ship.U0:.4g} m/s: check U0 (m/s) or "
+                    "expand each trial about its own (--approach-speed trial)"
+                )
+        return notes
 
     def _speeds(self, trials: list[Trial]) -> list[float] | None:
         if self.approach == "ship":

@@ -118,6 +118,13 @@ def check_velocity_frame(
     other = "earth" if declared == "body" else "body"
     if min(errors.values()) > TRACK_MISFIT * length:
         raise InputError(_misfit(source, "u, v", errors[declared], length))
+    if frame_looks_wrong(errors, length, declared) and errors[declared] > TRACK_WARN * length:
+        raise InputError(
+            f"{source}: channels u, v are declared {declared}-fixed, but integrated as "
+            f"{other}-fixed they reproduce x, y (within {errors[other]:.3g} m) and as declared "
+            f"miss them by {errors[declared]:.3g} m over {length:.3g} m: set [frame] "
+            f'velocities = "{other}"'
+        )
     if frame_looks_wrong(errors, length, declared):
         warnings.warn(
             f"{source}: channels u, v are declared {declared}-fixed, but integrated as "

@@ -78,6 +78,8 @@ def read_rudder_sequence(path: str | Path, execute_time: float = 0.0) -> RudderS
 
 
 def _suffix(path: Path) -> str:
+    if path.is_dir():
+        raise InputError(f"{path}: is a folder, not a trial file (.csv or .parquet)")
     suffix = path.suffix.lower()
     if suffix not in TRIAL_SUFFIXES:
         raise InputError(f"{path}: unknown trial file type {suffix!r}; use .csv or .parquet")

@@ -28,6 +28,7 @@ from shipid.errors import InputError
 from shipid.io.command import reconstruct_command
 from shipid.io.consistency import check_approach, check_velocity_frame, check_yaw_rate
 from shipid.io.formats import CLOCK, DATETIME, Z_UP_NEGATED, Format, load_format
+from shipid.metrics import execute_index
 from shipid.ship import Ship
 from shipid.trial import MAX_GAP, Trial
 
@@ -156,8 +157,7 @@ def import_trials(
 def describe_import(trial: Trial, fmt: Format) -> str:
     """One line about an imported trial: samples, duration, rate, approach speed, steps done."""
     duration = float(trial.t[-1] - trial.t[0])
-    orders = np.flatnonzero(trial.delta_c != trial.delta_c[0])
-    approach = trial.U[: orders[0] if orders.size else len(trial)]
+    approach = trial.U[: max(execute_index(trial), 1)]  # the first sample, ordered at once
     return (
         f"{trial.name}: {len(trial)} samples, {duration:.1f} s at {1 / trial.sample_interval:.3g}"
         f" Hz, approach speed {float(np.mean(approach)):.2f} m/s"
@@ -217,9 +217,16 @@ def read_source(path: Path, fmt: Format) -> tuple[Channels, NDArray[np.int_], li
 
 
 def _decoded_lines(path: Path, fmt: Format) -> list[str]:
+    if path.is_dir():
+        raise InputError(f"{path}: is a folder, not a measured trial file")
     if not path.is_file():
         raise InputError(f"trial file {str(path)!r} does not exist")
     raw = path.read_bytes()
+    if raw.startswith(b"\xef\xbb\xbf") and fmt.encoding.lower().replace("_", "-") in (
+        "utf-8",
+        "utf8",
+    ):
+        raw = raw[3:]  # a byte-order mark (spreadsheet exports), not part of the header
     try:
         text = raw.decode(fmt.encoding)
     except UnicodeDecodeError as err:
