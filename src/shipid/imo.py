@@ -54,8 +54,9 @@ def assess(ship: Ship, coefficients: NDArray[np.float64] | None = None) -> list[
     Parameters
     ----------
     ship : Ship
-    coefficients : ndarray, shape (40,), optional
-        Coefficients in term order replacing the ship's (e.g. identified ones).
+    coefficients : ndarray, shape (n_coefficients,), optional
+        Coefficients in the order of the ship's model (:attr:`Ship.model`) replacing the
+        ship's (e.g. identified ones).
     """
     manoeuvres = standard_manoeuvres(ship)
     turns = [m for m in manoeuvres if isinstance(m, Turning)]

@@ -170,7 +170,7 @@ def simulate(
         Length of the record, s; samples at ``t = k / rate`` for ``0 <= t < duration``.
     rate : float
         Output sampling rate, Hz.
-    coefficients : array_like, shape (40,) or (n_sets, 40), optional
+    coefficients : array_like, shape (n_coefficients,) or (n_sets, n_coefficients), optional
         Coefficient vectors in the order of the ship's model (:attr:`Ship.model`) replacing its own.
         Manoeuvres and coefficient sets pair up like numpy broadcasting: one of either is
         used with every one of the other, otherwise their counts must match.

@@ -64,13 +64,15 @@ def validate(
     duration: float,
     rate: float = 2.0,
 ) -> list[Validation]:
-    """Compare the identified coefficients (shape (40,), term order) with the ship's own.
+    """Compare the identified coefficients (shape (n_coefficients,), in the order of the ship's
+    model) with the ship's own.
 
     Parameters
     ----------
     ship : Ship
         Supplies the reference coefficients, the masses and the rudder.
-    identified : ndarray, shape (40,)
+    identified : ndarray, shape (n_coefficients,)
+        In the order of the ship's model (:attr:`Ship.model`).
     manoeuvres : sequence of manoeuvres
     duration, rate : float
         Record length (s) and sampling rate (Hz) of every simulation.

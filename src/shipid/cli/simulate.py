@@ -129,7 +129,10 @@ def simulate_command(
     coefficients: Annotated[
         Path | None,
         typer.Option(
-            help="JSON file whose member 'coefficients' (all 40 names) replaces the ship's."
+            help=(
+                "JSON file whose member 'coefficients' (every coefficient of the ship's model:"
+                " 40 for abkowitz-40) replaces the ship's."
+            )
         ),
     ] = None,
     partial: Annotated[
