@@ -33,7 +33,7 @@ def import_command(
     from shipid.io import describe_import, import_trials, load_format
     from shipid.ship import load_ship
 
-    inputs = [*files, fmt, ship]
+    inputs: list[str | Path] = [*files, fmt, ship]
     check_output_folder(out, force, inputs)
     format_ = load_format(fmt)
     with warnings.catch_warnings(record=True) as caught:
