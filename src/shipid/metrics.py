@@ -159,7 +159,9 @@ class TurningMetrics:
 
 
 def turning_metrics(trial: Trial) -> TurningMetrics:
-    """Advance, transfer, tactical diameter, steady turning diameter and speed loss of a turn.
+    """Advance, transfer, tactical diameter, steady turning diameter and speed loss of a turn
+    (a :class:`~shipid.trial.Trial` in SI units and radians; distances in m, speeds in m/s,
+    angles in the result in deg).
 
     A metric that is not defined is ``None`` with its reason in ``reasons``: a heading change
     never reached, a turn not settled, or a distance that is not positive (no turning circle).

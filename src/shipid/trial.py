@@ -49,7 +49,9 @@ MAX_UPSAMPLING = 10.0
 
 @dataclass(frozen=True, eq=False)
 class Trial:
-    """A manoeuvre record: one array per column of :data:`COLUMNS`, each of shape (n,).
+    """A manoeuvre record: one array per column of :data:`COLUMNS`, each of shape (n,), in SI
+    units and radians (t s; x, y m; psi rad; u, v, U m/s; r rad/s; delta, delta_c rad, the
+    model's rudder sign; axes and signs as in the README's *Conventions*).
 
     Build one with :meth:`from_columns` (validated), :func:`shipid.simulate` or :meth:`read`
     (files: :mod:`shipid.io.files`).  ``name`` labels the trial (e.g. the manoeuvre);
@@ -178,7 +180,8 @@ class Trial:
 
     @classmethod
     def from_dataframe(cls, frame: pd.DataFrame, name: str = "", source: str = "trial") -> Trial:
-        """Build a validated trial from a DataFrame holding (at least) :data:`COLUMNS`."""
+        """Build a validated trial (:func:`check_trial_data`) from a DataFrame holding (at
+        least) :data:`COLUMNS`, in SI units and radians (see :class:`Trial`)."""
         return cls.from_columns(
             {c: frame[c].to_numpy() for c in frame.columns if c in COLUMNS + OPTIONAL_COLUMNS},
             name=name,
