@@ -184,3 +184,13 @@ def test_another_model_drops_the_coefficients_of_the_old_one(mariner):
     assert other.starboard_rudder_sign() == mariner.starboard_rudder_sign() == -1  # from Nd
     assert other.mass_matrix.tolist() == mariner.mass_matrix.tolist()
     assert mariner.with_model(mariner.model) is mariner
+
+
+def test_coefficients_of_another_ship_warn_when_simulated(tmp_path):
+    from shipid.ship import load_ship_with
+
+    mariner = load_ship("mariner")
+    path = tmp_path / "bravo.json"
+    path.write_text(json.dumps({"ship": "Bravo", "coefficients": dict(mariner.coefficients)}))
+    with pytest.warns(UserWarning, match=r"identified for ship 'Bravo', not 'Mariner'"):
+        load_ship_with("mariner", path)

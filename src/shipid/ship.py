@@ -292,12 +292,20 @@ def load_ship_with(
     (:func:`load_coefficients`, for the ship's model) if one is given.
 
     With ``partial``, the names the file lacks keep the ship's values, and a ``UserWarning``
-    names them.
+    names them; a file identified for another ship (its member ``ship``) warns too: its
+    coefficients are another hull's, with this ship's masses.
     """
     loaded = load_ship(ship)
     if coefficients is None:
         return loaded
-    values = load_coefficients(coefficients, partial=partial, model=loaded.model)
+    document, values = read_coefficient_document(coefficients, partial, loaded.model)
+    other = document.get("ship")
+    if isinstance(other, str) and other and other != loaded.name:
+        warnings.warn(
+            f"{coefficients} was identified for ship {other!r}, not {loaded.name!r}: its "
+            "coefficients with this ship's masses and rudder",
+            stacklevel=2,
+        )
     kept = [name for name in loaded.model.coefficient_names if name not in values]
     if kept:
         warnings.warn(
