@@ -204,7 +204,8 @@ def _check_rudderless_turn(data: NDArray[np.float64], source: str, length: float
         raise InputError(
             f"{source}: column 'delta' never moves (range {math.degrees(span):.2g} deg) while "
             f"the ship {motion} (r' from {low:.2g} to {high:.2g}): a ship does that only with "
-            "its rudder; is the rudder channel empty or zeroed?"
+            "its rudder; is the rudder channel empty or zeroed, or does the record start after "
+            "its rudder order?"
         )
 
 
@@ -399,9 +400,9 @@ def _check_heading(data: NDArray[np.float64], source: str) -> None:
         row = int(np.argmax(misfit)) + 1
         raise InputError(
             f"{source}: column 'psi' jumps by {math.degrees(steps[row - 1]):.4g} deg at row "
-            f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg: psi or r is "
-            "in another unit than declared (a heading wrapped at 2 pi read as degrees, say), "
-            "or samples are missing there"
+            f"{row} while r dt gives {math.degrees(turned[row - 1]):.4g} deg: psi, r or t is "
+            "in another unit than declared (a heading wrapped at 2 pi read as degrees, time in "
+            "ms read as s, say), or samples are missing there"
         )
     if not low <= ratio <= high:  # either channel turns (``turning``), the other not alike
         raise InputError(
