@@ -8,7 +8,7 @@ import pytest
 
 from shipid.errors import InputError
 from shipid.identification import build_problem
-from shipid.manoeuvres import RudderSequence, ZigZag
+from shipid.manoeuvres import RudderSequence, Turning, ZigZag
 from shipid.metrics import trial_metrics
 from shipid.noise import parse_noise
 from shipid.plausibility import check_angle_channels
@@ -179,3 +179,19 @@ def test_velocities_speed_and_track_must_agree(columns, message):
     the speed of u, v, or garbage: each refused by every reader, the ship unknown."""
     with pytest.raises(InputError, match=message):
         check_angle_channels(_with(_turn(), **columns), "trial")
+
+
+@pytest.mark.parametrize(
+    "columns",
+    [
+        {"x": lambda x: x / 0.3048, "y": lambda y: y / 0.3048},
+        {"psi": lambda psi: psi + math.radians(40)},
+    ],
+)
+def test_a_long_turning_circle_in_feet_or_off_heading_is_refused(columns):
+    """Round and round, a circle's path grows while its extent does not: positions in feet
+    or a 40 deg heading offset miss the 700 s circle by under a quarter of its path, but by
+    over half its extent."""
+    circle = simulate(mariner(), Turning(math.radians(35)), duration=700, rate=2)
+    with pytest.raises(InputError, match=r"integrate to a track up to .* extent"):
+        check_angle_channels(_with(circle, **columns), "trial")

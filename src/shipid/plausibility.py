@@ -101,8 +101,13 @@ unit off by far more than the other checks look for); angles are bounded by thei
 SPEED_TOLERANCE = 1e-3
 """Relative difference allowed between the column U and sqrt(u^2 + v^2) (resampling's)."""
 TRACK_MISS = 0.25
-"""u, v integrated in both frames miss the track x, y by more than this share of its length:
-a unit of u, v, x, y or t, or the heading, is wrong (a current offsets it by less)."""
+"""u, v integrated in both frames miss the track x, y by more than this share of its length ...
+"""
+TRACK_MISS_EXTENT = 0.5
+"""... or by more than this share of its extent (the farthest point from its start; a turning
+circle's path is long, its extent not): a unit of u, v, x, y or t, or the heading, is wrong
+(the KVLCC2 records miss by 1.5 % of their length, 5.5 % of their extent; a current of 0.5
+m/s on a 15-minute sea trial by some 5 % and 40 %)."""
 
 MUCH_BETTER = 3.0
 """The other velocity frame fits the track this many times better ..."""
@@ -328,10 +333,13 @@ def _check_speed_column(data: NDArray[np.float64], source: str) -> None:
 def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> None:
     t, x, y, psi = data[:, _T], data[:, _X], data[:, _Y], data[:, _PSI]
     errors, length = frame_track_errors(t, x, y, psi, data[:, _VU], data[:, _VV])
-    if length > 0 and min(errors.values()) > TRACK_MISS * length:
+    extent = float(np.max(np.hypot(x - x[0], y - y[0])))
+    miss = min(errors.values())
+    if length > 0 and (miss > TRACK_MISS * length or miss > TRACK_MISS_EXTENT * extent):
         raise InputError(
             f"{source}: columns 'u', 'v' integrate to a track up to {errors['body']:.3g} m from "
-            f"x, y over its {length:.3g} m (rotated by psi; {errors['earth']:.3g} m as they are): "
+            f"x, y, whose length is {length:.3g} m and extent {extent:.3g} m (rotated by psi; "
+            f"{errors['earth']:.3g} m as they are): "
             "a unit of u, v (m/s), x, y (m) or t (s), or the heading psi, is wrong"
         )
 
