@@ -98,8 +98,9 @@ MAGNITUDES: dict[str, tuple[float, str, str]] = {
 }
 """Bound, unit and what is wrong beyond it, per trial column (the channels' garbage, or a
 unit off by far more than the other checks look for); angles are bounded by their own checks."""
-SPEED_TOLERANCE = 1e-3
-"""Relative difference allowed between the column U and sqrt(u^2 + v^2) (resampling's)."""
+SPEED_TOLERANCE = 0.01
+"""Relative difference allowed between the column U and sqrt(u^2 + v^2) (with 1 mm/s: files
+printing their speeds to three digits, resampling)."""
 TRACK_MISS = 0.25
 """u, v integrated in both frames miss the track x, y by more than this share of its length ...
 """
@@ -322,8 +323,8 @@ def _check_speed_column(data: NDArray[np.float64], source: str) -> None:
             )
     speed = np.hypot(data[:, _VU], data[:, _VV])
     gap = np.abs(data[:, _U] - speed)
-    row = int(np.argmax(gap - SPEED_TOLERANCE * speed))
-    if gap[row] > SPEED_TOLERANCE * speed[row] + 1e-9:
+    row = int(np.argmax(gap - SPEED_TOLERANCE * speed))  # the worst beyond its tolerance
+    if gap[row] > SPEED_TOLERANCE * speed[row] + 1e-3:
         raise InputError(
             f"{source}: column 'U' is {data[row, _U]:.6g} m/s at row {row}, but sqrt(u^2 + v^2) "
             f"is {speed[row]:.6g} m/s: U must be the speed of u and v"
@@ -340,7 +341,8 @@ def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> No
             f"{source}: columns 'u', 'v' integrate to a track up to {errors['body']:.3g} m from "
             f"x, y, whose length is {length:.3g} m and extent {extent:.3g} m (rotated by psi; "
             f"{errors['earth']:.3g} m as they are): "
-            "a unit of u, v (m/s), x, y (m) or t (s), or the heading psi, is wrong"
+            "a unit of u, v (m/s), x, y (m) or t (s), or the heading psi, is wrong (or a strong "
+            "current sets positions over ground apart from velocities through the water)"
         )
 
 
