@@ -324,3 +324,22 @@ def test_a_prbs_read_as_a_zigzag_has_no_overshoots(mariner):
         k for k in ("first_overshoot_deg", "second_overshoot_deg") if getattr(m, k) is None
     ]
     assert undefined and all("not a zig-zag" in m.reasons[k] for k in undefined)
+
+
+def test_legitimate_records_the_new_checks_must_accept(mariner):
+    """A 2 deg turn ordered at t = 0, a straight approach on a 2.3 deg neutral helm, and a
+    zig-zag whose rudder reads 0.3 deg off its logged command: each measured as it is."""
+    small = simulate(mariner, Turning(math.radians(2)), duration=300, rate=2)
+    assert turning_metrics(small).execute_time_s == 0.0
+    plan = ZigZag(math.radians(10), math.radians(10), execute_time=20.0)
+    record = simulate(mariner, plan, duration=300, rate=2)
+    columns = {c: getattr(record, c).copy() for c in COLUMNS}
+    before = record.t < 20.0
+    columns["delta"][before] = columns["delta_c"][before] = math.radians(-2.3)
+    assert zigzag_metrics(Trial.from_columns(columns)).heading_deg == pytest.approx(10.0)
+    offset = {c: getattr(record, c) for c in COLUMNS} | {"delta": record.delta + math.radians(0.3)}
+    m = zigzag_metrics(Trial.from_columns(offset))
+    assert m.heading_deg == pytest.approx(10.0)
+    assert m.first_overshoot_deg == pytest.approx(
+        zigzag_metrics(record).first_overshoot_deg, abs=0.05
+    )

@@ -195,3 +195,13 @@ def test_a_long_turning_circle_in_feet_or_off_heading_is_refused(columns):
     circle = simulate(mariner(), Turning(math.radians(35)), duration=700, rate=2)
     with pytest.raises(InputError, match=r"integrate to a track up to .* extent"):
         check_angle_channels(_with(circle, **columns), "trial")
+
+
+def test_a_fast_prbs_and_a_long_turn_in_a_current_are_readable():
+    """A PRBS holding each order 1 s (the rudder reversed mid-ramp, momentarily still) and a
+    30-minute turning circle drifting in a 0.5 m/s current are legitimate records."""
+    prbs = RudderSequence.prbs(math.radians(20), 1.0, 300.0, seed=0, execute_time=10.0)
+    check_angle_channels(simulate(mariner(), prbs, duration=300, rate=2).data, "prbs")
+    circle = simulate(mariner(), Turning(math.radians(35)), duration=1800, rate=1)
+    drifted = _with(circle, x=lambda x: x + 0.5 * circle.t)
+    check_angle_channels(drifted, "turn in a current", mariner().L)

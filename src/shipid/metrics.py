@@ -30,6 +30,9 @@ KINDS: tuple[str, ...] = ("turning", "zigzag")
 _ORDER_TOLERANCE = math.radians(0.25)  # rad: a command this far from the resting rudder is an order
 _NEUTRAL_OFFSET = math.radians(2.0)  # rad: largest initial rudder angle taken as a neutral helm
 _NOMINAL_TOLERANCE = 1.5  # deg: a rudder or check angle this close to a standard one is it
+_HELD = math.radians(0.5)  # rad: a rudder this close to its first command holds it (noise)
+_TURNING_AT_START = 0.1  # share of the largest yaw rate: a record turning from its start
+_STRAIGHT_HELM = math.radians(5.0)  # rad: a larger neutral helm if the ship goes straight on it
 _NEGATIVE_OVERSHOOT = 1.0  # deg: an "overshoot" this far below zero is no zig-zag's
 _STEADY_WINDOW = 60.0  # s: the yaw rate must be settled over this last part of a turn
 _STEADY_TOLERANCE = 0.01  # relative change (trend, twice the scatter) of a settled yaw rate
@@ -56,12 +59,14 @@ def _reference(trial: Trial) -> _Reference:
     order = float(trial.delta_c[e])
     if (
         e == 0
+        and _turning_at_start(trial)
         and abs(order) > _NEUTRAL_OFFSET
-        and abs(float(trial.delta[0]) - order) <= (_NEUTRAL_OFFSET)
+        and abs(float(trial.delta[0]) - order) <= _NEUTRAL_OFFSET
     ):
         raise InputError(
             f"trial {trial.name!r}: the rudder is at its order ({math.degrees(order):.3g} deg) "
-            "from the first sample on: the record starts after its first execute, and "
+            "from the first sample on, and the ship turns: the record starts after its first "
+            "execute, and "
             "manoeuvre metrics are measured from the execute on a straight approach"
         )
     if len(trial) - e < MIN_SAMPLES_AFTER_EXECUTE:
@@ -77,16 +82,27 @@ def _reference(trial: Trial) -> _Reference:
     )
 
 
+def _turning_at_start(trial: Trial) -> bool:
+    """Whether the yaw rate of the first samples is beyond :data:`_TURNING_AT_START` of the
+    record's largest (a straight approach has none)."""
+    yaw = np.abs(trial.r)
+    return float(np.mean(yaw[:3])) > _TURNING_AT_START * float(np.max(yaw))
+
+
 def execute_index(trial: Trial) -> int:
     """The first sample whose command is an order: ``delta_c`` away from the resting rudder.
 
-    The resting rudder is the first command if that is a neutral helm the rudder holds (both
-    within 2 deg of amidships), else amidships; so a measured record that holds a neutral
+    The resting rudder is the first command if that is a neutral helm the rudder holds (within
+    2 deg of amidships, or 5 deg if the ship goes straight on it; the rudder within 0.5 deg of
+    it), else amidships; so a measured record that holds a neutral
     offset (say -0.8 deg) before its first order, or whose first rudder sample is off its
     command by noise, is not executed at t = 0, while a simulated one commanded at t = 0 is.
     """
     first = float(trial.delta_c[0])
-    holds = abs(first) <= _NEUTRAL_OFFSET and abs(float(trial.delta[0]) - first) <= _NEUTRAL_OFFSET
+    neutral = abs(first) <= _NEUTRAL_OFFSET or (
+        abs(first) <= _STRAIGHT_HELM and not _turning_at_start(trial)
+    )
+    holds = neutral and abs(float(trial.delta[0]) - first) <= _HELD
     rest = first if holds else 0.0
     ordered = np.flatnonzero(np.abs(trial.delta_c - rest) > _ORDER_TOLERANCE)
     if ordered.size == 0:
@@ -380,8 +396,12 @@ def _ramp(trial: Trial, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64
     tolerance = max(4.0 * noise_sigma(trial.delta), 0.005 * abs(step)) / abs(step)
     held = np.flatnonzero(trial.delta_c[:k] != before)
     start, first_held = k - 1, int(held[-1]) + 1 if held.size else 0
-    while start > first_held and progress[start] > tolerance:
-        start -= 1  # a late command's ramp began before it
+    while (
+        start > first_held
+        and progress[start] > tolerance
+        and progress[start] - progress[start - 1] > tolerance
+    ):
+        start -= 1  # a late command's ramp began before it (back while the rudder moves)
     changes = np.flatnonzero(trial.delta_c[k:] != after)
     stop = k + int(changes[0]) if changes.size else len(trial)
     reached = np.flatnonzero(progress[start:stop] >= 0.9)

@@ -16,7 +16,8 @@ Criteria (they hold for any ship, model to full scale):
   2 pi the column is certainly in degrees.
 * **Rudder against its command.**  The rudder follows its command through the steering gear
   and lags it only while it moves: where the rudder is steady (turning slower than
-  :data:`STEADY_RUDDER_RATE`, 0.5 deg/s), it must be within :data:`COMMAND_GAP` (2 deg) of
+  :data:`STEADY_RUDDER_RATE`, 0.5 deg/s, for :data:`STEADY_SPAN` either side), it must be
+  within :data:`COMMAND_GAP` (2 deg) of
   ``delta_c``.  When it is not on more than half of at least :data:`MIN_STEADY` such samples,
   the command does not describe this rudder (an empty or zeroed command channel, or one of
   the other sign).
@@ -47,6 +48,7 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.ndimage import maximum_filter1d
 
 from shipid.errors import InputError
 
@@ -66,6 +68,9 @@ SHIP_RUDDER_MARGIN = math.radians(5)
 
 STEADY_RUDDER_RATE = math.radians(0.5)
 """rad/s: a rudder turning slower than this is steady, no longer lagging its command ..."""
+STEADY_SPAN = 1.0
+"""s: ... for this long either side of a sample (a rudder reversed mid-ramp stops for an
+instant, still far from its new order)."""
 COMMAND_GAP = math.radians(2)
 """... and must then be within this of it (rad)."""
 MIN_STEADY = 10
@@ -104,11 +109,11 @@ printing their speeds to three digits, resampling)."""
 TRACK_MISS = 0.25
 """u, v integrated in both frames miss the track x, y by more than this share of its length ...
 """
-TRACK_MISS_EXTENT = 0.5
-"""... or by more than this share of its extent (the farthest point from its start; a turning
-circle's path is long, its extent not): a unit of u, v, x, y or t, or the heading, is wrong
-(the KVLCC2 records miss by 1.5 % of their length, 5.5 % of their extent; a current of 0.5
-m/s on a 15-minute sea trial by some 5 % and 40 %)."""
+TRACK_MISS_EXTENT = 0.25
+"""... or, once a constant current is allowed for (:func:`_miss_beyond_a_current`), by more
+than this share of its extent (the farthest point from its start; a turning circle's path is
+long, its extent not): a unit of u, v, x, y or t, or the heading, is wrong (the KVLCC2
+records miss by 1.5 % of their length, 5.5 % of their extent before the allowance)."""
 
 MUCH_BETTER = 3.0
 """The other velocity frame fits the track this many times better ..."""
@@ -181,7 +186,9 @@ def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | 
 def _check_rudder_follows_command(data: NDArray[np.float64], source: str) -> None:
     if len(data) < 2:
         return
-    steady = np.abs(np.gradient(data[:, _DELTA], data[:, _T])) < STEADY_RUDDER_RATE
+    rate = np.abs(np.gradient(data[:, _DELTA], data[:, _T]))
+    span = max(3, 2 * round(STEADY_SPAN / float(np.median(np.diff(data[:, _T])))) + 1)
+    steady = maximum_filter1d(rate, span, mode="nearest") < STEADY_RUDDER_RATE
     if steady.sum() < MIN_STEADY:
         return
     gap = np.abs(data[steady, _DELTA] - data[steady, _DELTA_C])
@@ -333,10 +340,16 @@ def _check_speed_column(data: NDArray[np.float64], source: str) -> None:
 
 def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> None:
     t, x, y, psi = data[:, _T], data[:, _X], data[:, _Y], data[:, _PSI]
-    errors, length = frame_track_errors(t, x, y, psi, data[:, _VU], data[:, _VV])
+    u, v = data[:, _VU], data[:, _VV]
+    errors, length = frame_track_errors(t, x, y, psi, u, v)
     extent = float(np.max(np.hypot(x - x[0], y - y[0])))
+    cos, sin = np.cos(psi), np.sin(psi)
+    steady_current = min(  # the miss left once a constant current is allowed for
+        _miss_beyond_a_current(t, x, y, north, east)
+        for north, east in ((u, v), (u * cos - v * sin, u * sin + v * cos))
+    )
     miss = min(errors.values())
-    if length > 0 and (miss > TRACK_MISS * length or miss > TRACK_MISS_EXTENT * extent):
+    if length > 0 and (miss > TRACK_MISS * length or steady_current > TRACK_MISS_EXTENT * extent):
         raise InputError(
             f"{source}: columns 'u', 'v' integrate to a track up to {errors['body']:.3g} m from "
             f"x, y, whose length is {length:.3g} m and extent {extent:.3g} m (rotated by psi; "
@@ -344,6 +357,25 @@ def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> No
             "a unit of u, v (m/s), x, y (m) or t (s), or the heading psi, is wrong (or a strong "
             "current sets positions over ground apart from velocities through the water)"
         )
+
+
+def _miss_beyond_a_current(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    x_dot: NDArray[np.float64],
+    y_dot: NDArray[np.float64],
+) -> float:
+    """Largest distance (m) between the track and the trapezoidal integral of its rates once
+    a constant drift (a current: the best straight line in t through the gap) is taken out."""
+    dt = np.diff(t)
+    gaps = [
+        start + np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * dt)]) - position
+        for start, rate, position in ((x[0], x_dot, x), (y[0], y_dot, y))
+    ]
+    design = np.column_stack([np.ones_like(t), t - t[0]])
+    left = [gap - design @ np.linalg.lstsq(design, gap, rcond=None)[0] for gap in gaps]
+    return float(np.max(np.hypot(*left)))
 
 
 def _check_velocity_frame(data: NDArray[np.float64], source: str) -> None:
