@@ -288,7 +288,7 @@ def frame_track_errors(
     rad), and the track's length (m); all arrays shape (n,)."""
     cos, sin = np.cos(psi), np.sin(psi)
     errors = {
-        frame: _track_error(t, x, y, north, east)
+        frame: float(np.max(np.hypot(*_track_gap(t, x, y, north, east))))
         for frame, (north, east) in (
             ("earth", (u, v)),
             ("body", (u * cos - v * sin, u * sin + v * cos)),
@@ -297,18 +297,19 @@ def frame_track_errors(
     return errors, float(np.sum(np.hypot(np.diff(x), np.diff(y))))
 
 
-def _track_error(
+def _track_gap(
     t: NDArray[np.float64],
     x: NDArray[np.float64],
     y: NDArray[np.float64],
     x_dot: NDArray[np.float64],
     y_dot: NDArray[np.float64],
-) -> float:
-    """Largest distance (m) between the track and the trapezoidal integral of its rates."""
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The trapezoidal integral of the rates (m/s) from the first position, minus the track
+    x, y (m), at every sample: the x and y gaps, shape (n,) each."""
     dt = np.diff(t)
     x_int = x[0] + np.concatenate([[0.0], np.cumsum(0.5 * (x_dot[1:] + x_dot[:-1]) * dt)])
     y_int = y[0] + np.concatenate([[0.0], np.cumsum(0.5 * (y_dot[1:] + y_dot[:-1]) * dt)])
-    return float(np.max(np.hypot(x_int - x, y_int - y)))
+    return x_int - x, y_int - y
 
 
 def frame_looks_wrong(errors: dict[str, float], length: float, declared: str) -> bool:
@@ -345,7 +346,7 @@ def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> No
     extent = float(np.max(np.hypot(x - x[0], y - y[0])))
     cos, sin = np.cos(psi), np.sin(psi)
     steady_current = min(  # the miss left once a constant current is allowed for
-        _miss_beyond_a_current(t, x, y, north, east)
+        _miss_beyond_a_current(t, _track_gap(t, x, y, north, east))
         for north, east in ((u, v), (u * cos - v * sin, u * sin + v * cos))
     )
     miss = min(errors.values())
@@ -360,21 +361,12 @@ def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> No
 
 
 def _miss_beyond_a_current(
-    t: NDArray[np.float64],
-    x: NDArray[np.float64],
-    y: NDArray[np.float64],
-    x_dot: NDArray[np.float64],
-    y_dot: NDArray[np.float64],
+    t: NDArray[np.float64], gap: tuple[NDArray[np.float64], NDArray[np.float64]]
 ) -> float:
-    """Largest distance (m) between the track and the trapezoidal integral of its rates once
-    a constant drift (a current: the best straight line in t through the gap) is taken out."""
-    dt = np.diff(t)
-    gaps = [
-        start + np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * dt)]) - position
-        for start, rate, position in ((x[0], x_dot, x), (y[0], y_dot, y))
-    ]
+    """Largest distance (m) of a track's ``gap`` (:func:`_track_gap`, at times ``t``) once a
+    constant drift (a current: the best straight line in t through each gap) is taken out."""
     design = np.column_stack([np.ones_like(t), t - t[0]])
-    left = [gap - design @ np.linalg.lstsq(design, gap, rcond=None)[0] for gap in gaps]
+    left = [part - design @ np.linalg.lstsq(design, part, rcond=None)[0] for part in gap]
     return float(np.max(np.hypot(*left)))
 
 
