@@ -66,8 +66,7 @@ def _reference(trial: Trial) -> _Reference:
         raise InputError(
             f"trial {trial.name!r}: the rudder is at its order ({math.degrees(order):.3g} deg) "
             "from the first sample on, and the ship turns: the record starts after its first "
-            "execute, and "
-            "manoeuvre metrics are measured from the execute on a straight approach"
+            "execute, and manoeuvre metrics are measured from the execute on a straight approach"
         )
     if len(trial) - e < MIN_SAMPLES_AFTER_EXECUTE:
         raise InputError(
@@ -152,7 +151,8 @@ class TurningMetrics:
     tactical_diameter_m : float or None
         Transfer at 180 deg heading change.
     steady_turning_diameter_m : float or None
-        2 U / |r| over the last 60 s, if the yaw rate has settled there (within 1 %).
+        2 U / |r| over the end of the turn (the last 60 s or third), if the yaw rate has
+        settled there (within 1 %, its noise allowed for).
     speed_loss : float or None
         1 - U_steady / U_approach (fraction) in the steady turn.
     speed_loss_m_s : float or None
