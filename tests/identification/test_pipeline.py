@@ -134,11 +134,13 @@ def test_accelerations_dominated_by_noise_are_warned_about():
     noisy = [parse_noise("relative:0.01").apply(t, seed=k) for k, t in enumerate(training_trials())]
     with pytest.warns(IdentifiabilityWarning, match=r"du/dt 5\d %, dv/dt 2\d %, dr/dt 1\d %"):
         Pipeline("central4", "ols").fit(noisy, mariner())
-    for quiet in (Pipeline("central4", "ols"), Pipeline("kalman", "ols")):  # clean; modelled
-        trials = training_trials() if quiet.derivative == "central4" else noisy
+    # a smoother that models the noise is warned too: its flags do not measure the bias
+    with pytest.warns(IdentifiabilityWarning, match=r"the trials are noisy .* far off without"):
+        Pipeline("kalman", "ols").fit(noisy, mariner())
+    for quiet in (Pipeline("central4", "ols"), Pipeline("kalman", "ols")):  # clean trials
         with warnings.catch_warnings():
             warnings.simplefilter("error", IdentifiabilityWarning)
-            quiet.fit(list(trials), mariner())
+            quiet.fit(list(training_trials()), mariner())
         with warnings.catch_warnings():  # asked not to warn: no warning filter needed
             warnings.simplefilter("error", IdentifiabilityWarning)
             Pipeline("central4", "ols").fit(noisy, mariner(), warn=False)

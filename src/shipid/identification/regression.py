@@ -463,28 +463,53 @@ the regression is warned: the noise enters the regressors and the targets togeth
 def check_noise(trials: Sequence[Trial], derivative: str | DerivativeEstimator) -> list[str]:
     """A warning when measurement noise makes up more than :data:`MAX_NOISE_SHARE` of an
     acceleration a differencing estimator gives (:func:`~shipid.identification.derivatives.
-    noise_share`); none for the estimators that model the noise (``kalman``, ``spline``).
+    noise_share`); for the estimators that model the noise (``kalman``, ``spline``), when it
+    would for 5-point differences.  Either ends with :data:`UNCERTAINTY_CAVEAT`: the flags of
+    such a fit understate how far off its coefficients may be.
 
     It differences the trials again rather than have every :class:`RegressionProblem` keep
     its trials' rates for it: 45 ms on the KVLCC2 case's 13 trials, once per warned fit."""
     estimator = derivative_estimator(derivative) if isinstance(derivative, str) else derivative
     channels = getattr(estimator, "channels", _DIFFERENTIATED)
     signals = [np.column_stack([getattr(trial, c) for c in channels]) for trial in trials]
-    share = noise_share(estimator, signals, [trial.sample_interval for trial in trials])
-    if share is None:
-        return []
-    noisy = [
-        (c, value) for c, value in zip(channels, share, strict=True) if value > MAX_NOISE_SHARE
-    ]
+    intervals = [trial.sample_interval for trial in trials]
+    share = noise_share(estimator, signals, intervals)
+    if share is None:  # a smoother that models the noise: what differencing would have seen
+        raw = noise_share(derivative_estimator("central4"), signals, intervals)
+        noisy = [] if raw is None else _noisy(channels, raw)
+        if not noisy:
+            return []
+        return [
+            f"the trials are noisy (measurement noise would make up {_listed(noisy)} of the "
+            f"variance of 5-point differences); {describe(estimator)} smooths it, but "
+            + UNCERTAINTY_CAVEAT
+        ]
+    noisy = _noisy(channels, share)
     if not noisy:
         return []
-    listed = ", ".join(f"d{c}/dt {100 * value:.0f} %" for c, value in noisy)
     return [
         f"measurement noise makes up much of the accelerations {describe(estimator)} estimates "
-        f"({listed} of their variance; noise levels from the trials' third differences): "
-        "the regression's coefficients are unreliable; use a derivative that models the "
-        "noise (kalman) and the output-error refinement"
+        f"({_listed(noisy)} of their variance; noise levels from the trials' third "
+        "differences): the regression's coefficients are unreliable; use a derivative that "
+        "models the noise (kalman) and the output-error refinement; and " + UNCERTAINTY_CAVEAT
     ]
+
+
+UNCERTAINTY_CAVEAT = (
+    "the standard errors and their flags measure the regression's scatter, not the bias that "
+    "noise in its regressors (and any drift) leaves: a coefficient may be far off without a "
+    "flag; judge the model by predicting trials it was not trained on (shipid validate)"
+)
+"""What the standard errors of a fit on noisy trials do not say (the noise warnings end with it)."""
+
+
+def _noisy(channels: Sequence[str], share: NDArray[np.float64]) -> list[tuple[str, float]]:
+    """The channels whose noise share exceeds :data:`MAX_NOISE_SHARE`, with their shares."""
+    return [(c, float(v)) for c, v in zip(channels, share, strict=True) if v > MAX_NOISE_SHARE]
+
+
+def _listed(noisy: list[tuple[str, float]]) -> str:
+    return ", ".join(f"d{c}/dt {100 * value:.0f} %" for c, value in noisy)
 
 
 def _variable(problem: RegressionProblem, position: int) -> NDArray[np.float64]:
