@@ -85,4 +85,5 @@ def test_a_diverging_refinement_writes_the_regression_estimate(trial_files, tmp_
     document = json.loads(out.read_text())
     assert document["method"] == "ols" and "refinement" not in document["diagnostics"]
     assert "regression_uncertainty" in document["diagnostics"]
+    assert "the simulation diverged" in document["settings"]["refinement_failed"]  # recorded
     assert not table.exists()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, TypeVar
@@ -215,8 +216,9 @@ def identify_command(
         try:
             result = pipeline.fit(trials, loaded, progress=report)
         except RefinementFailed as failure:
+            settings = {**failure.start.settings, "refinement_failed": str(failure)}
             with atomic_outputs(out) as temporaries:
-                failure.start.write_json(temporaries[0])
+                replace(failure.start, settings=settings).write_json(temporaries[0])
             raise InputError(f"{failure}; the regression estimate was written to {out}") from None
     with atomic_outputs(*([out, table] if table else [out])) as temporaries:
         result.write_json(temporaries[0])
