@@ -293,8 +293,12 @@ def test_a_record_starting_after_its_execute_is_refused(mariner):
     first sample, and no metric may be measured from there."""
     record = simulate(mariner, ZigZag(math.radians(20), math.radians(20)), duration=300, rate=2)
     cut = Trial(record.data[60:], name="cut")
-    with pytest.raises(InputError, match=r"'cut': the rudder is at its order .* from the first"):
+    with pytest.raises(InputError, match=r"'cut': ordered -20 deg from the first sample on"):
         zigzag_metrics(cut)
+    plan = ZigZag(math.radians(20), math.radians(20), execute_time=20.0)
+    at_peak = simulate(mariner, plan, duration=300, rate=2)  # cut near a heading peak, r ~ 0
+    with pytest.raises(InputError, match="the record starts after its first execute"):
+        zigzag_metrics(Trial(at_peak.data[120:], name="peak"))
 
 
 def test_criteria_apply_to_measured_rudder_and_check_angles_near_nominal(mariner):

@@ -57,16 +57,16 @@ class _Reference:
 def _reference(trial: Trial) -> _Reference:
     e = execute_index(trial)
     order = float(trial.delta_c[e])
-    if (
-        e == 0
-        and _turning_at_start(trial)
-        and abs(order) > _NEUTRAL_OFFSET
-        and abs(float(trial.delta[0]) - order) <= _NEUTRAL_OFFSET
-    ):
+    rudder = float(trial.delta[0])
+    under_way = abs(rudder) > _STRAIGHT_HELM or (  # the rudder well over, or at its order
+        abs(rudder - order) <= _NEUTRAL_OFFSET and _turning_at_start(trial)  # in a turn
+    )
+    if e == 0 and abs(order) > _NEUTRAL_OFFSET and under_way:
         raise InputError(
-            f"trial {trial.name!r}: the rudder is at its order ({math.degrees(order):.3g} deg) "
-            "from the first sample on, and the ship turns: the record starts after its first "
-            "execute, and manoeuvre metrics are measured from the execute on a straight approach"
+            f"trial {trial.name!r}: ordered {math.degrees(order):.3g} deg from the first sample "
+            f"on, its rudder already at {math.degrees(rudder):.3g} deg: the record starts "
+            "after its first execute, and manoeuvre metrics "
+            "are measured from the execute on a straight approach"
         )
     if len(trial) - e < MIN_SAMPLES_AFTER_EXECUTE:
         raise InputError(
