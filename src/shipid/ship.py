@@ -299,8 +299,8 @@ def load_ship_with(
     if coefficients is None:
         return loaded
     document, values = read_coefficient_document(coefficients, partial, loaded.model)
-    other = document.get("ship")
-    if isinstance(other, str) and other and other != loaded.name:
+    other = identified_for_another(document, loaded)
+    if other is not None:
         warnings.warn(
             f"{coefficients} was identified for ship {other!r}, not {loaded.name!r}: its "
             "coefficients with this ship's masses and rudder",
@@ -669,6 +669,13 @@ def read_coefficient_document(
         )
     _check_nondimensional(values, str(path))
     return document, values
+
+
+def identified_for_another(document: dict[str, Any], ship: Ship) -> str | None:
+    """The name of the ship a coefficient document was identified for (its member ``ship``),
+    when that is not ``ship``; None when it is, or the document does not say."""
+    named = document.get("ship")
+    return named if isinstance(named, str) and named and named != ship.name else None
 
 
 def file_model(document: dict[str, Any], path: str | Path) -> Model | None:

@@ -190,6 +190,11 @@ def propeller_varies(trial: Trial) -> str | None:
     )
 
 
+APPROACH_SPEED_TOLERANCE = 0.05
+"""Relative difference of a trial's approach speed from the ship's U0 worth a warning (at
+import, and when a fit expands the trials about U0)."""
+
+
 def approach_speed(trial: Trial) -> float:
     """Mean surge speed u (m/s) before the first order (the first sample if it is at t0)."""
     k = execute_index(trial)

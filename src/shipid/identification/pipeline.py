@@ -59,7 +59,12 @@ from shipid.identification.search import C_GRID, EPSILON_GRID, search_hyperparam
 from shipid.ship import Ship
 from shipid.terms import EQUATIONS
 from shipid.trial import Trial
-from shipid.validation import check_approach, propeller_varies
+from shipid.validation import (
+    APPROACH_SPEED_TOLERANCE,
+    approach_speed,
+    check_approach,
+    propeller_varies,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -304,19 +309,16 @@ class Pipeline:
 
     def _off_approach(self, trials: list[Trial], ship: Ship) -> list[str]:
         """Why expanding about the ship's U0 misleads: trials approaching at another speed
-        (beyond :data:`shipid.io.consistency.APPROACH_SPEED_WARN`); none for ``"trial"``."""
+        (beyond :data:`shipid.validation.APPROACH_SPEED_TOLERANCE`); none for ``"trial"``."""
         if self.approach != "ship":
             return []
-        from shipid.io.consistency import APPROACH_SPEED_WARN
-        from shipid.validation import approach_speed
-
         notes = []
         for trial in trials:
             try:
                 speed = approach_speed(trial)
             except InputError:  # never ordered: no approach (the fit says what is wrong)
                 continue
-            if abs(speed / ship.U0 - 1.0) > APPROACH_SPEED_WARN:
+            if abs(speed / ship.U0 - 1.0) > APPROACH_SPEED_TOLERANCE:
                 notes.append(
                     f"trial {trial.name!r} approaches at {speed:.4g} m/s, but the model is "
                     f"expanded about the ship's U0 of {ship.U0:.4g} m/s: check U0 (m/s) or "
@@ -327,8 +329,6 @@ class Pipeline:
     def _speeds(self, trials: list[Trial]) -> list[float] | None:
         if self.approach == "ship":
             return None
-        from shipid.validation import approach_speed
-
         return [approach_speed(trial) for trial in trials]
 
     def _regression(

@@ -28,6 +28,7 @@ from shipid.plausibility import (
     rate_ratio,
 )
 from shipid.trial import Trial
+from shipid.validation import APPROACH_SPEED_TOLERANCE
 
 YAW_MISMATCH = 0.25  # relative RMS difference of r and dpsi/dt that warrants a warning
 TRACK_MISFIT = 0.25  # largest track error, in track lengths, of velocities in either frame
@@ -35,7 +36,6 @@ TRACK_WARN = 0.1  # ... beyond which, in the declared frame, the import warns
 GROUND_MISFIT = 0.05  # the same for speed and course over ground, which no current offsets
 # (measured: under 0.016 for the KVLCC2 and MMG trials; half the track for knots read as m/s,
 # 0.07 for a zig-zag's course over ground in rad read as deg)
-APPROACH_SPEED_WARN = 0.05  # relative difference of the approach speed from U0 worth a warning
 APPROACH_SPEED_RANGE = (0.5, 2.0)  # approach speed over U0 beyond which the trial is refused
 MAX_APPROACH_DRIFT = math.radians(15)  # rad: mean drift angle of a plausible straight approach
 MIN_APPROACH_SAMPLES = 5
@@ -54,7 +54,7 @@ def check_approach(trial: Trial, U0: float, source: str) -> None:
     the heading or the positions' mapping is wrong.  Its mean speed U against the ship's
     ``U0`` (m/s): a ratio outside :data:`APPROACH_SPEED_RANGE` is an :class:`InputError` (a
     length or speed unit, or the Froude factor, is wrong); off by more than
-    :data:`APPROACH_SPEED_WARN`, a :class:`TrialConsistencyWarning` (trials may be run at
+    :data:`APPROACH_SPEED_TOLERANCE`, a :class:`TrialConsistencyWarning` (trials may be run at
     other speeds; a Froude factor off by a factor k scales the speeds by sqrt(k)).
     """
     k = execute_index(trial)
@@ -81,7 +81,7 @@ def check_approach(trial: Trial, U0: float, source: str) -> None:
             f"{told}: check the units of the positions and velocities and [scale] "
             "froude_factor (model tests must be scaled to the ship file's full scale)"
         )
-    if abs(ratio - 1.0) > APPROACH_SPEED_WARN:
+    if abs(ratio - 1.0) > APPROACH_SPEED_TOLERANCE:
         warnings.warn(
             f"{told}: if the trial was not run at another speed (or in a current, over "
             "ground), check [scale] "

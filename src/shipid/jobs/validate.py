@@ -27,7 +27,13 @@ from shipid.jobs.casestudy.report import (
     summary_table,
 )
 from shipid.plotting import save_figure
-from shipid.ship import Ship, file_model, load_ship, read_coefficient_document
+from shipid.ship import (
+    Ship,
+    file_model,
+    identified_for_another,
+    load_ship,
+    read_coefficient_document,
+)
 from shipid.trial import Trial
 from shipid.validation import (
     MeasuredComparison,
@@ -45,8 +51,8 @@ def fitted_ship(ship: str | Path, coefficients: str | Path) -> tuple[Ship, str]:
     member ``ship``) is refused: its coefficients are another hull's."""
     loaded = load_ship(ship)
     document, values = read_coefficient_document(coefficients, model=loaded.model, adopt=True)
-    identified_for = document.get("ship")
-    if isinstance(identified_for, str) and identified_for and identified_for != loaded.name:
+    identified_for = identified_for_another(document, loaded)
+    if identified_for is not None:
         raise InputError(
             f"{coefficients}: identified for ship {identified_for!r} (member 'ship'), not "
             f"{loaded.name!r} of --ship {ship}: give that ship's file (or, if the ship was "
