@@ -122,6 +122,7 @@ MATTERS = 0.01
 
 _DEG = 180 / math.pi
 _T, _X, _Y, _PSI, _VU, _VV, _R, _DELTA, _DELTA_C, _U = range(10)  # shipid.trial.COLUMNS
+Gaps = dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]
 COLUMN_INDEX = {"t": _T, "x": _X, "y": _Y, "u": _VU, "v": _VV, "r": _R, "U": _U}
 
 
@@ -157,13 +158,14 @@ def check_angle_channels(
     _check_rudder(data, source, rudder_limit)
     _check_rudder_follows_command(data, source)
     _check_heading(data, source)
-    _check_velocity_frame(data, source)
+    gaps = _frame_gaps(*(data[:, j] for j in (_T, _X, _Y, _PSI, _VU, _VV)))
+    _check_velocity_frame(data, source, gaps)
     if length is not None:
         _check_yaw_rate(data, source, length)
         _check_rudderless_turn(data, source, length)
         if starboard_sign is not None:
             _check_turn_follows_rudder(data, source, length, starboard_sign)
-    _check_velocities_follow_track(data, source)
+    _check_velocities_follow_track(data, source, gaps)
 
 
 def _check_rudder(data: NDArray[np.float64], source: str, rudder_limit: float | None) -> None:
@@ -286,15 +288,34 @@ def frame_track_errors(
     """Largest distance (m) between the track x, y (m) and u, v (m/s) integrated
     (trapezoidal) as ``"earth"``-fixed and as ``"body"``-fixed velocities (rotated by psi,
     rad), and the track's length (m); all arrays shape (n,)."""
+    return _largest(_frame_gaps(t, x, y, psi, u, v)), _path_length(x, y)
+
+
+def _frame_gaps(
+    t: NDArray[np.float64],
+    x: NDArray[np.float64],
+    y: NDArray[np.float64],
+    psi: NDArray[np.float64],
+    u: NDArray[np.float64],
+    v: NDArray[np.float64],
+) -> Gaps:
+    """:func:`_track_gap` of u, v integrated as ``"earth"``-fixed and as ``"body"``-fixed
+    velocities (rotated by psi), per frame."""
     cos, sin = np.cos(psi), np.sin(psi)
-    errors = {
-        frame: float(np.max(np.hypot(*_track_gap(t, x, y, north, east))))
-        for frame, (north, east) in (
-            ("earth", (u, v)),
-            ("body", (u * cos - v * sin, u * sin + v * cos)),
-        )
+    return {
+        "earth": _track_gap(t, x, y, u, v),
+        "body": _track_gap(t, x, y, u * cos - v * sin, u * sin + v * cos),
     }
-    return errors, float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+
+
+def _path_length(x: NDArray[np.float64], y: NDArray[np.float64]) -> float:
+    """Length (m) of the track x, y (m)."""
+    return float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+
+
+def _largest(gaps: Gaps) -> dict[str, float]:
+    """The largest distance (m) of each frame's gap."""
+    return {frame: float(np.max(np.hypot(*gap))) for frame, gap in gaps.items()}
 
 
 def _track_gap(
@@ -339,16 +360,11 @@ def _check_speed_column(data: NDArray[np.float64], source: str) -> None:
         )
 
 
-def _check_velocities_follow_track(data: NDArray[np.float64], source: str) -> None:
-    t, x, y, psi = data[:, _T], data[:, _X], data[:, _Y], data[:, _PSI]
-    u, v = data[:, _VU], data[:, _VV]
-    errors, length = frame_track_errors(t, x, y, psi, u, v)
+def _check_velocities_follow_track(data: NDArray[np.float64], source: str, gaps: Gaps) -> None:
+    t, x, y = data[:, _T], data[:, _X], data[:, _Y]
+    errors, length = _largest(gaps), _path_length(x, y)
     extent = float(np.max(np.hypot(x - x[0], y - y[0])))
-    cos, sin = np.cos(psi), np.sin(psi)
-    steady_current = min(  # the miss left once a constant current is allowed for
-        _miss_beyond_a_current(t, _track_gap(t, x, y, north, east))
-        for north, east in ((u, v), (u * cos - v * sin, u * sin + v * cos))
-    )
+    steady_current = min(_miss_beyond_a_current(t, gap) for gap in gaps.values())
     miss = min(errors.values())
     if length > 0 and (miss > TRACK_MISS * length or steady_current > TRACK_MISS_EXTENT * extent):
         raise InputError(
@@ -370,9 +386,9 @@ def _miss_beyond_a_current(
     return float(np.max(np.hypot(*left)))
 
 
-def _check_velocity_frame(data: NDArray[np.float64], source: str) -> None:
-    t, x, y, psi = data[:, _T], data[:, _X], data[:, _Y], data[:, _PSI]
-    errors, length = frame_track_errors(t, x, y, psi, data[:, _VU], data[:, _VV])
+def _check_velocity_frame(data: NDArray[np.float64], source: str, gaps: Gaps) -> None:
+    x, y = data[:, _X], data[:, _Y]
+    errors, length = _largest(gaps), _path_length(x, y)
     if frame_looks_wrong(errors, length, "body"):
         raise InputError(
             f"{source}: columns 'u', 'v' look earth-fixed: integrated as they are they follow "
